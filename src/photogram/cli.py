@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
+
+# modules of photogram.commands, each with register(commands); one line per command family
+COMMAND_MODULES: tuple[str, ...] = ()
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -214,6 +218,8 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--model", type=int, default=0, help="model index in the workspace (default 0)")
     ev.add_argument("--json", action="store_true", help="print JSON")
     ev.set_defaults(func=_cmd_evaluate)
+    for name in COMMAND_MODULES:
+        importlib.import_module(f"photogram.commands.{name}").register(commands)
     return parser
 
 
