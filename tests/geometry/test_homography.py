@@ -23,12 +23,16 @@ from photogram.geometry.homography import (
     _symmetric_residuals_and_jacobians,
     decompose_homography,
     estimate_homography,
+    homography_condition,
     homography_dlt,
     homography_from_plane,
+    homography_problem,
+    homography_sampson_error,
     homography_transfer_error,
     normalize_homography_scale,
     pose_from_homography,
     refine_homography,
+    select_consistent_solutions,
     select_homography_solutions,
     symmetric_transfer_error,
 )
@@ -565,6 +569,140 @@ def test_decomposition_bad_inputs():
         select_homography_solutions([], np.zeros((3, 2)), np.zeros((3, 2)), min_valid_fraction=0.0)
     assert select_homography_solutions(decompose_homography(np.diag([1.2, 1.0, 0.8]), np.eye(3), np.eye(3)),
                                        np.full((4, 2), np.nan), np.zeros((4, 2))) == []
+
+
+def test_decomposition_noise_free_to_1e8_over_many_scenes():
+    """Noise-free: one of the solutions equals the true (R, t/d, n) to 1e-8 (matrix entries) in every scene."""
+    worst = 0.0
+    for seed in range(200):
+        scene = make_scene(seed, n=20, rotation_scale=0.4, translation_scale=0.6)
+        decs = decompose_homography(scene.H, scene.K1, scene.K2)
+        assert len(decs) == 4
+        t_true = scene.cam2_from_cam1.translation / scene.distance
+        errors = [max(np.abs(d.cam2_from_cam1.rotation - scene.cam2_from_cam1.rotation).max(),
+                      np.abs(d.cam2_from_cam1.translation - t_true).max(), np.abs(d.normal - scene.normal).max())
+                  for d in decs]
+        worst = max(worst, min(errors))
+    assert worst < 1e-8
+
+
+def make_views(seed: int, num_views: int = 3, n: int = 150):
+    """A plane seen by ``num_views`` cameras, camera 1 at the origin: (normal, d, poses cam_k_from_cam1, pixels)."""
+    rng = np.random.default_rng(seed)
+    while True:
+        normal = np.array([0.0, 0.0, 1.0]) + rng.normal(size=3) * 0.35
+        normal /= np.linalg.norm(normal)
+        if normal[2] < 0.5:  # seen at more than 60° from fronto-parallel: grazing, drawn again
+            continue
+        distance = float(rng.uniform(2.0, 5.0))
+        poses = [Rigid3(so3_exp(rng.normal(size=3) * 0.25), rng.normal(size=3) * 0.5) for _ in range(num_views - 1)]
+        px = rng.uniform([0, 0], [WIDTH, HEIGHT], size=(6 * n, 2))
+        rays = np.c_[px, np.ones(len(px))] @ np.linalg.inv(K_DEFAULT).T
+        X1 = rays * (distance / (rays @ normal))[:, None]
+        ok = X1[:, 2] > 0
+        pixels = [px]
+        for pose in poses:
+            Xk = pose.apply(X1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                xk = (Xk @ K_DEFAULT.T)[:, :2] / Xk[:, 2:]
+            ok &= (Xk[:, 2] > 0) & np.all((xk > 0) & (xk < [WIDTH, HEIGHT]), axis=1)
+            pixels.append(xk)
+        if np.count_nonzero(ok) >= n:
+            return normal, distance, poses, [p[ok][:n] for p in pixels]
+
+
+def closest_to_truth(decs: list[HomographyDecomposition], pose: Rigid3, normal: np.ndarray, distance: float) -> int:
+    errors = [np.abs(d.cam2_from_cam1.rotation - pose.rotation).max() + np.linalg.norm(d.normal - normal)
+              + np.linalg.norm(d.cam2_from_cam1.translation - pose.translation / distance) for d in decs]
+    return int(np.argmin(errors))
+
+
+def test_selected_solution_is_the_true_one_with_noise():
+    """σ = 0.5 px, 200 random planar scenes of three views: H estimated from noisy matches, decomposed,
+    the valid solutions selected; the consistent choice over the views (1→2, 1→3) is the true solution (the
+    decomposition nearest to the truth) in ≥ 99 % of trials. Two views alone leave a genuine two-fold
+    ambiguity (both solutions reproduce H); the visibility test plus the fronto-parallel tie-break are
+    reported and must stay clearly better than chance."""
+    trials, two_view_hits, multi_view_hits, normal_errors = 200, 0, 0, []
+    for seed in range(trials):
+        normal, distance, poses, pixels = make_views(seed)
+        rng = np.random.default_rng(10_000 + seed)
+        noisy = [p + rng.normal(size=p.shape) * 0.5 for p in pixels]
+        sets, truth = [], []
+        for k, pose in enumerate(poses, start=1):
+            result = estimate_homography(noisy[0], noisy[k], RansacOptions(max_error=3.0), rng)
+            decs = decompose_homography(result.H, K_DEFAULT, K_DEFAULT)
+            selected = select_homography_solutions(decs, normalised(K_DEFAULT, noisy[0]),
+                                                   normalised(K_DEFAULT, noisy[k]))
+            assert selected
+            sets.append(selected)
+            truth.append(decs[closest_to_truth(decs, pose, normal, distance)])
+        two_view_hits += sets[0][0] is truth[0]
+        chosen, plane = select_consistent_solutions(sets)
+        multi_view_hits += all(c is t for c, t in zip(chosen, truth, strict=True))
+        normal_errors.append(np.degrees(np.arccos(min(1.0, plane @ normal))))
+    print(f"true solution selected: two views {two_view_hits / trials:.1%}, "
+          f"three views {multi_view_hits / trials:.1%}; "
+          f"median plane-normal error {np.median(normal_errors):.2f} deg")
+    assert np.median(normal_errors) < 2.0
+    assert multi_view_hits >= 0.99 * trials
+    assert two_view_hits >= 0.8 * trials
+
+
+def test_consistent_selection_edge_cases():
+    scene = make_scene(3, rotation_scale=0.3, translation_scale=0.5)
+    decs = select_homography_solutions(decompose_homography(scene.H, scene.K1, scene.K2),
+                                       normalised(scene.K1, scene.x1), normalised(scene.K2, scene.x2))
+    rotation = HomographyDecomposition(Rigid3(so3_exp(np.array([0.1, 0.0, 0.0])), np.zeros(3)))
+    chosen, normal = select_consistent_solutions([decs, [], [rotation]])
+    assert chosen[0] is decs[0] and chosen[1] is None and chosen[2] is rotation
+    assert normal is not None and np.linalg.norm(normal) == pytest.approx(1.0)
+    chosen, normal = select_consistent_solutions([[rotation], []])
+    assert chosen == [rotation, None] and normal is None
+
+
+def test_sampson_error_against_the_gold_standard():
+    """The Sampson error approximates the 4-D distance to the variety (both images corrected), found here
+    by direct minimisation over the corrected point x̂1: min ‖x1 − x̂1‖² + ‖x2 − H x̂1‖²."""
+    from scipy.optimize import least_squares
+
+    scene = make_scene(4, n=30, rotation_scale=0.3, translation_scale=0.5)
+    rng = np.random.default_rng(4)
+    y1 = scene.x1 + rng.normal(size=scene.x1.shape) * 1.0
+    y2 = scene.x2 + rng.normal(size=scene.x2.shape) * 1.0
+    sampson = homography_sampson_error(scene.H, y1, y2)
+    for i in range(len(y1)):
+        res = least_squares(lambda p, i=i: np.r_[y1[i] - p, y2[i] - transferred(scene.H, p[None])[0]], y1[i],
+                            xtol=1e-12, ftol=1e-12)
+        assert sampson[i] == pytest.approx(np.linalg.norm(res.fun), rel=1e-2, abs=1e-4)
+    np.testing.assert_allclose(homography_sampson_error(-3.0 * scene.H, y1, y2), sampson, rtol=1e-12)
+    assert np.max(homography_sampson_error(scene.H, scene.x1, scene.x2)) < 1e-8
+    assert np.all(np.isinf(homography_sampson_error(np.zeros((3, 3)), y1, y2)))
+
+
+def test_homography_problem_messages():
+    size = (800, 640)
+    H = np.array([[0.9, 0.1, 20.0], [-0.05, 1.1, -8.0], [1e-4, -5e-5, 1.0]])
+    assert homography_problem(H, size, size) == ""
+    shifted = np.array([[1.0, 0.0, 500.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    assert homography_condition(shifted) > 1e5  # in pixels the translation dominates
+    assert homography_condition(shifted, *(np.diag([2 / 800, 2 / 640, 1.0]),) * 2) < 10
+    assert "NaN" in homography_problem(np.full((3, 3), np.nan))
+    assert "zero" in homography_problem(np.zeros((3, 3)))
+    rank2 = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1e-3, 1e-9]])
+    assert "near-singular" in homography_problem(rank2, size, size)
+    horizon = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.004, -1.0]])  # w = 0 at y = 250
+    assert "infinity" in homography_problem(horizon, size)
+    with pytest.raises(ValueError, match="image size"):
+        homography_problem(H, (0, 640))
+
+
+def test_estimate_nearly_collinear_inliers_give_a_message():
+    rng = np.random.default_rng(7)
+    t = rng.uniform(0, 400, 60)
+    line = np.c_[t, 0.5 * t + 10] + rng.normal(size=(60, 2)) * 1e-3  # 1e-3 px off a 400 px line
+    result = estimate_homography(line, 1.1 * line + 3, RansacOptions(max_error=1.0))
+    assert result.H is None and "collinear" in result.message
 
 
 # --------------------------------------------------------------------------------------------------

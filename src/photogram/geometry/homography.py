@@ -29,6 +29,10 @@ Contents:
     decompose_homography        the up-to-4 analytic solutions (Malis & Vargas, INRIA RR-6303, 2007)
     select_homography_solutions physically valid solutions for observed points, best first
     pose_from_homography        decompose + select, the best solution
+    select_consistent_solutions several homographies of one plane from a reference view: the solutions
+                                that agree on the plane normal (the multi-view disambiguation)
+    homography_sampson_error    first-order geometric error in the joint image space (H&Z §4.2.6)
+    homography_problem          why an H is unusable (near-singular, horizon through the image), in words
 """
 
 from __future__ import annotations
@@ -55,12 +59,16 @@ __all__ = [
     "HomographyResult",
     "decompose_homography",
     "estimate_homography",
+    "homography_condition",
     "homography_dlt",
     "homography_from_plane",
+    "homography_problem",
+    "homography_sampson_error",
     "homography_transfer_error",
     "normalize_homography_scale",
     "pose_from_homography",
     "refine_homography",
+    "select_consistent_solutions",
     "select_homography_solutions",
     "symmetric_transfer_error",
 ]
@@ -364,6 +372,50 @@ def symmetric_transfer_error(H: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> n
     return _symmetric_unchecked(H, x1, x2)
 
 
+def homography_sampson_error(H: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """First-order geometric (Sampson) error of each correspondence to H (H&Z §4.2.6, eq. 4.12).
+
+    The algebraic residual ε = A(x1, x2) h (the two rows of x2 × H x1 of H&Z eq. 4.3) is linearised
+    in the four coordinates X = (x1, y1, x2, y2); the Sampson error ‖δX‖ = sqrt(εᵀ (J Jᵀ)⁻¹ ε), J = ∂ε/∂X,
+    approximates the distance from X to the variety of H in the joint image space R⁴ (the
+    reprojection error of the Gold Standard estimate, both images corrected). It is the residual Torr's
+    GRIC compares across models (with the Sampson distance to F, the same kind of quantity). It does
+    not depend on the scale or sign of H.
+
+    Args:
+        H: (3, 3) homography, x2 ~ H x1.
+        x1: (N, 2) points in image 1 (pixels).
+        x2: (N, 2) points in image 2 (pixels).
+    Returns:
+        (N,) errors in pixels; inf where undefined (a zero or non-finite H, a point mapped to infinity
+        with a singular J Jᵀ).
+    """
+    H = _check_homography(H)
+    x1, x2 = _check_pair(x1, x2)
+    norm = np.linalg.norm(H)
+    if not (np.isfinite(norm) and norm > 0):
+        return np.full(x1.shape[0], np.inf)
+    H = H / norm
+    x, y = x1[:, 0], x1[:, 1]
+    u, v = x2[:, 0], x2[:, 1]
+    a = H[0, 0] * x + H[0, 1] * y + H[0, 2]  # h1ᵀ x1
+    b = H[1, 0] * x + H[1, 1] * y + H[1, 2]  # h2ᵀ x1
+    w = H[2, 0] * x + H[2, 1] * y + H[2, 2]  # h3ᵀ x1
+    e1 = v * w - b
+    e2 = a - u * w
+    # J = ∂(e1, e2)/∂(x, y, u, v): rows [v h31 − h21, v h32 − h22, 0, w] and [h11 − u h31, h12 − u h32, −w, 0]
+    j1x, j1y = v * H[2, 0] - H[1, 0], v * H[2, 1] - H[1, 1]
+    j2x, j2y = H[0, 0] - u * H[2, 0], H[0, 1] - u * H[2, 1]
+    s11 = j1x * j1x + j1y * j1y + w * w
+    s22 = j2x * j2x + j2y * j2y + w * w
+    s12 = j1x * j2x + j1y * j2y
+    det = s11 * s22 - s12 * s12
+    with np.errstate(divide="ignore", invalid="ignore"):
+        squared = (s22 * e1 * e1 - 2.0 * s12 * e1 * e2 + s11 * e2 * e2) / det
+        err = np.sqrt(np.maximum(squared, 0.0))
+    return np.where(np.isfinite(err) & (det > 0), err, np.inf)
+
+
 # --------------------------------------------------------------------------------------------------
 # Nonlinear refinement
 # --------------------------------------------------------------------------------------------------
@@ -603,6 +655,105 @@ def _configuration_problem(x1: np.ndarray, x2: np.ndarray) -> str:
     return ""
 
 
+#: Largest condition number σ₁/σ₃ of a homography in normalised coordinates that is not "near-singular".
+MAX_HOMOGRAPHY_CONDITION = 1e6
+
+
+def _box_normalisation(size: tuple[float, float] | None) -> np.ndarray:
+    """T mapping the image box [0, w] x [0, h] to [-1, 1]²; identity for None."""
+    if size is None:
+        return np.eye(3)
+    w, h = float(size[0]), float(size[1])
+    if not (w > 0 and h > 0 and np.isfinite(w) and np.isfinite(h)):
+        raise ValueError(f"image size must be two positive numbers (width, height), got {size}")
+    return np.array([[2.0 / w, 0.0, -1.0], [0.0, 2.0 / h, -1.0], [0.0, 0.0, 1.0]])
+
+
+def homography_condition(H: np.ndarray, T1: np.ndarray | None = None, T2: np.ndarray | None = None) -> float:
+    """Condition number σ₁/σ₃ of ``T2 H T1⁻¹`` (inf for a singular or non-finite H).
+
+    In pixels the condition number mostly measures the translation (H = [[1, 0, 500], [0, 1, 0], [0, 0, 1]]
+    has σ₁/σ₃ ≈ 2.5·10⁵); in coordinates normalised to the images (``T`` from the image size, or
+    Hartley's normalisation of the points, H&Z §4.4.4) it measures how close H is to collapsing the
+    plane onto a line: about 1 for a similarity, tens for a strong (60°) viewpoint change.
+
+    Args:
+        H: (3, 3) homography x2 ~ H x1.
+        T1, T2: (3, 3) normalising similarities of images 1 and 2; identity when None.
+    Returns:
+        σ₁/σ₃ ≥ 1, or inf.
+    """
+    H = _check_homography(H)
+    T1 = np.eye(3) if T1 is None else T1
+    T2 = np.eye(3) if T2 is None else T2
+    if not np.all(np.isfinite(H)):
+        return float("inf")
+    s = np.linalg.svd(T2 @ H @ np.linalg.inv(T1), compute_uv=False)
+    return float(s[0] / s[2]) if s[2] > 0 and np.isfinite(s[0] / s[2]) else float("inf")
+
+
+def homography_problem(H: np.ndarray, size1: tuple[float, float] | None = None,
+                       size2: tuple[float, float] | None = None,
+                       max_condition: float = MAX_HOMOGRAPHY_CONDITION) -> str:
+    """Why a homography is unusable, in words, or '' when it is fine.
+
+    Checks, in order: non-finite entries; a zero matrix; a (near-)singular H — condition number of H
+    in image-normalised coordinates (:func:`homography_condition` with the image boxes mapped to
+    [-1, 1]²) above ``max_condition``, i.e. H maps image 1 onto almost a line (nearly collinear
+    points, or a wrong estimate); and, with ``size1``, whether the line h₃ᵀx = 0 that H sends to
+    infinity (the vanishing line of the plane, H&Z §8.6) crosses image 1, so that part of image 1 has
+    no image in image 2 (warping it would fold the plane over the horizon).
+
+    Args:
+        H: (3, 3) homography x2 ~ H x1, pixels.
+        size1, size2: (width, height) of images 1 and 2 in pixels; None for already normalised
+            coordinates (then the condition is that of H itself).
+        max_condition: largest acceptable σ₁/σ₃.
+    Returns:
+        A message naming the problem, or ''.
+    Raises:
+        ValueError: H not (3, 3), or a bad image size.
+    """
+    H = _check_homography(H)
+    if not np.all(np.isfinite(H)):
+        return "the homography has NaN or inf entries"
+    if not np.any(H):
+        return "the homography is the zero matrix"
+    condition = homography_condition(H, _box_normalisation(size1), _box_normalisation(size2))
+    if not condition <= max_condition:
+        return (f"the homography is near-singular (condition number {condition:.3g} > {max_condition:.3g} in "
+                "image-normalised coordinates): it maps image 1 onto almost a line, so the points are nearly "
+                "collinear or the estimate is wrong")
+    if size1 is not None:
+        w, h = float(size1[0]), float(size1[1])
+        corners = np.array([[0.0, 0.0, 1.0], [w, 0.0, 1.0], [w, h, 1.0], [0.0, h, 1.0]])
+        depth = corners @ H[2]
+        if (np.any(depth > 0) and np.any(depth < 0)) or not np.any(depth):
+            return ("the homography sends part of image 1 to infinity: its vanishing line h3ᵀx = 0 crosses the "
+                    "image, so that part has no image in image 2")
+    return ""
+
+
+#: Inliers whose second principal spread is below this fraction of the first count as nearly collinear.
+_NEARLY_COLLINEAR = 1e-3
+
+
+def _inlier_problem(H: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> str:
+    """A message when the final inliers cannot determine H (nearly collinear) or H is near-singular."""
+    for name, pts in (("image 1", x1), ("image 2", x2)):
+        s = np.linalg.svd(pts - pts.mean(axis=0), compute_uv=False)
+        if s[1] <= _NEARLY_COLLINEAR * s[0]:
+            return (f"the {len(pts)} inliers are nearly collinear in {name} (spread {s[1] / np.sqrt(len(pts)):.3g} px "
+                    f"across their line, {s[0] / np.sqrt(len(pts)):.3g} px along it): the homography is undetermined")
+    _, T1 = hartley_normalization(x1)
+    _, T2 = hartley_normalization(x2)
+    condition = homography_condition(H, T1, T2)
+    if not condition <= MAX_HOMOGRAPHY_CONDITION:
+        return (f"the estimated homography is near-singular (condition number {condition:.3g} in normalised "
+                "coordinates): the matches do not determine a plane-to-plane mapping")
+    return ""
+
+
 def _adaptive_huber(H: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> RobustLoss:
     """Huber loss with scale 2.5 × the median symmetric transfer error of the given inliers (pixels)."""
     errors = _symmetric_unchecked(H, x1, x2)
@@ -681,6 +832,9 @@ def estimate_homography(
             H, inliers = H_new, new_inliers
             if not changed:
                 break
+    problem = _inlier_problem(H, a[inliers], b[inliers])
+    if problem:
+        return HomographyResult(None, full_mask, 0, result.num_iterations, problem)
     full_mask[rows] = inliers
     return HomographyResult(H, full_mask, int(np.count_nonzero(full_mask)), result.num_iterations, "")
 
@@ -939,3 +1093,65 @@ def pose_from_homography(H: np.ndarray, K1: np.ndarray, K2: np.ndarray, x1_pixel
     solutions = select_homography_solutions(decompose_homography(H, K1, K2), _normalised_points(K1, x1),
                                             _normalised_points(K2, x2))
     return solutions[0] if solutions else None
+
+
+def select_consistent_solutions(
+    solution_sets: list[list[HomographyDecomposition]],
+) -> tuple[list[HomographyDecomposition | None], np.ndarray | None]:
+    """One decomposition per homography so that all agree on the plane: the multi-view disambiguation.
+
+    With two views a plane-induced homography generally leaves two physically valid (R, t/d, n)
+    (:func:`select_homography_solutions`); both reproduce H exactly, so no two-view cost can tell them
+    apart. The homographies H₁ₖ (k = 2…V) from one reference view 1 to the others, induced by the same
+    plane, share its normal n in camera-1 coordinates (and its distance d, the unit of every t/d): the
+    true solutions agree on n, the spurious ones (which depend on each motion) do not (Malis & Vargas,
+    INRIA RR-6303, §4; Ma et al., "An Invitation to 3-D Vision", §5.3.3).
+
+    Every non-rotation solution's normal is a candidate plane normal; the candidate with the smallest
+    sum over the sets of the angle to the nearest normal of that set wins, each set's solution nearest
+    to it is chosen, and the choice is repeated once with their mean normal.
+
+    Args:
+        solution_sets: for each homography H₁ₖ of the reference view, its valid decompositions (e.g. the
+            output of :func:`select_homography_solutions`, all normals in camera-1 coordinates).
+    Returns:
+        (chosen, normal): ``chosen[k]`` is the decomposition chosen for set k (the pure-rotation solution
+        of a set that has only that, None for an empty set); ``normal`` is the (3,) unit mean of the
+        chosen normals, or None when no set has a plane normal.
+    """
+    def angles(normal: np.ndarray, solutions: list[HomographyDecomposition]) -> np.ndarray:
+        planar = [s for s in solutions if not s.is_pure_rotation]
+        if not planar:
+            return np.zeros(0)
+        cosines = np.array([s.normal for s in planar]) @ normal
+        return np.arccos(np.clip(cosines, -1.0, 1.0))
+
+    candidates = [s.normal for sols in solution_sets for s in sols if not s.is_pure_rotation]
+    chosen: list[HomographyDecomposition | None] = [
+        (sols[0] if sols else None) for sols in solution_sets]
+    if not candidates:
+        return chosen, None
+
+    def choose(normal: np.ndarray) -> tuple[float, list[HomographyDecomposition | None]]:
+        total, picks = 0.0, []
+        for sols in solution_sets:
+            a = angles(normal, sols)
+            if a.size == 0:
+                picks.append(sols[0] if sols else None)
+                continue
+            planar = [s for s in sols if not s.is_pure_rotation]
+            k = int(np.argmin(a))
+            total += float(a[k])
+            picks.append(planar[k])
+        return total, picks
+
+    costs = [choose(c)[0] for c in candidates]
+    best = candidates[int(np.argmin(costs))]
+    _, chosen = choose(best)
+    normals = np.array([s.normal for s in chosen if s is not None and not s.is_pure_rotation])
+    mean = normals.sum(axis=0)
+    mean /= np.linalg.norm(mean)
+    _, chosen = choose(mean)
+    normals = np.array([s.normal for s in chosen if s is not None and not s.is_pure_rotation])
+    mean = normals.sum(axis=0)
+    return chosen, mean / np.linalg.norm(mean)
