@@ -168,3 +168,58 @@ def random_multi_view_scene(rng: np.random.Generator, num_views: int = 6, num_po
         pt.append(np.flatnonzero(ok))
         obs.append(px[ok] + rng.normal(scale=noise_px, size=(int(ok.sum()), 2)))
     return MultiViewScene(camera, poses, points, np.concatenate(img), np.concatenate(pt), np.concatenate(obs))
+
+
+@dataclass
+class ViewsScene:
+    """V views with their own intrinsics of a point cloud, with ground truth (uncalibrated SfM tests).
+
+    Attributes:
+        cameras: the V cameras (PINHOLE, from the given calibration matrices).
+        cams_from_world: the V poses.
+        points3d: (N, 3) world points.
+        pixels: (N, V, 2) observed pixels (noise applied); NaN where the point is behind the camera or
+            outside its image.
+    """
+
+    cameras: list[Camera]
+    cams_from_world: list[Rigid3]
+    points3d: np.ndarray
+    pixels: np.ndarray
+
+
+def random_views_scene(rng: np.random.Generator, calibrations: np.ndarray, num_points: int = 400,
+                       noise_px: float = 0.0, width: int = 1024, height: int = 768, motion: str = "general",
+                       radius: float = 6.0) -> ViewsScene:
+    """Views of a cloud in [-1.5, 1.5]³ by cameras with the given (V, 3, 3) calibration matrices.
+
+    ``motion``: "general" (centres spread over a cap of a sphere of ``radius``, each looking at its own
+    point near the cloud, so the optical axes do not meet), "orbit" (centres on a circle, all looking
+    at the cloud's centre), "translation" (one orientation, centres along a line) or "rotation" (one
+    centre, several orientations).
+    """
+    K = np.asarray(calibrations, dtype=np.float64).reshape(-1, 3, 3)
+    V = len(K)
+    points = rng.uniform(-1.5, 1.5, size=(num_points, 3))
+    poses = []
+    for k in range(V):
+        angle = 1.2 * (k / max(V - 1, 1) - 0.5)
+        if motion == "general":
+            center = radius * np.array([np.sin(angle), 0.4 * rng.uniform(-1, 1), -np.cos(angle)])
+            poses.append(look_at(center, rng.uniform(-0.8, 0.8, size=3)))
+        elif motion == "orbit":
+            poses.append(look_at(radius * np.array([np.sin(angle), 0.0, -np.cos(angle)]), np.zeros(3)))
+        elif motion == "translation":
+            poses.append(look_at(np.array([2.0 * angle, 0.0, -radius]), np.array([2.0 * angle, 0.0, 0.0])))
+        elif motion == "rotation":
+            poses.append(look_at(np.array([0.0, 0.0, -radius]), np.array([2.0 * angle, 0.5 * angle, 0.0])))
+        else:
+            raise ValueError(f"unknown motion {motion!r}; use general, orbit, translation or rotation")
+    cameras = [Camera.from_calibration_matrix(k, width, height) for k in K]
+    pixels = np.full((num_points, V, 2), np.nan)
+    for k, (pose, camera) in enumerate(zip(poses, cameras, strict=True)):
+        pc = pose.apply(points)
+        px = camera.img_from_cam(pc) + rng.normal(scale=noise_px, size=(num_points, 2))
+        ok = (pc[:, 2] > 0) & _inside(px, camera)
+        pixels[ok, k] = px[ok]
+    return ViewsScene(cameras, poses, points, pixels)
