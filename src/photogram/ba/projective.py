@@ -1,0 +1,308 @@
+"""Projective bundle adjustment: 3x4 camera matrices and homogeneous points, gauge fixed.
+
+Minimises ½ Σ ρ(‖s_i (π(P_i X_j) − x_ij)‖²) over V projective cameras P_i (3x4) and N homogeneous
+points X_j (4-vectors), with π(y) = (y₁/y₃, y₂/y₃) and s_i the pixels per image unit of image i
+(H&Z §18.1: the maximum-likelihood projective reconstruction).
+
+Parameterisation (H&Z §A6.9, over-parameterisation on spheres): each P is a unit vector of R¹² and
+each X a unit vector of R⁴; a step moves them in the tangent space of their sphere and renormalises
+(11 and 3 parameters). The 15-dof projective gauge (P H, H⁻¹ X) is fixed by holding one camera (P_r,
+11 dof) and removing from a second camera (P_g) the 4 directions P_g G of the transformations
+H = I + G that keep P_r unchanged up to scale (H&Z §18.1 / Triggs et al., "Bundle adjustment — a
+modern synthesis", 2000, §9), so the normal equations are regular.
+
+The solver is the BA engine's: the same Levenberg–Marquardt strategy and options as
+:func:`photogram.ba.solver.bundle_adjust` (:class:`~photogram.ba.solver.BundleOptions`), the same
+Schur complement on the points (:mod:`photogram.ba.schur`, 3x3 point blocks) with the dense reduced
+camera system.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+from photogram._threads import blas_threads
+from photogram.ba.schur import back_substitute, model_cost_decrease, point_observation_lists, reduced_camera_system
+from photogram.ba.solver import BundleOptions, BundleSummary, IterationLog
+from photogram.geometry.projective import _householder_basis, normalize_cameras, normalize_points
+
+logger = logging.getLogger(__name__)
+
+_AT_INFINITY = 1e-12
+_CAMERA_DOF = 11
+
+
+@dataclass
+class ProjectiveBundleProblem:
+    """State and structure of a projective bundle adjustment (updated in place by the solver).
+
+    Attributes:
+        cameras: (V, 3, 4) camera matrices (any scale; normalised on entry).
+        points: (N, 4) homogeneous points.
+        image_index: (M,) camera of each observation; point_index: (M,) point of each observation.
+        observations: (M, 2) image coordinates (normalised coordinates recommended).
+        error_scale: (V,) pixels per image unit of each camera (residuals and the loss are in pixels).
+        fixed_cameras: (V,) bool, cameras held fixed (besides the gauge).
+        gauge: (r, g): camera r held fixed and camera g with the 4 gauge directions removed; None
+            when ``fixed_cameras`` already fixes the gauge (two or more fixed cameras).
+    """
+
+    cameras: np.ndarray
+    points: np.ndarray
+    image_index: np.ndarray
+    point_index: np.ndarray
+    observations: np.ndarray
+    error_scale: np.ndarray
+    fixed_cameras: np.ndarray = field(default=None)  # type: ignore[assignment]
+    gauge: tuple[int, int] | None = (0, 1)
+
+    def __post_init__(self) -> None:
+        self.cameras = normalize_cameras(np.array(self.cameras, dtype=np.float64).reshape(-1, 3, 4))
+        self.points = normalize_points(np.array(self.points, dtype=np.float64).reshape(-1, 4))
+        self.image_index = np.asarray(self.image_index, dtype=np.int64).reshape(-1)
+        self.point_index = np.asarray(self.point_index, dtype=np.int64).reshape(-1)
+        self.observations = np.asarray(self.observations, dtype=np.float64).reshape(-1, 2)
+        V, N, M = len(self.cameras), len(self.points), len(self.observations)
+        self.error_scale = np.broadcast_to(np.asarray(self.error_scale, dtype=np.float64), (V,)).copy()
+        if len(self.image_index) != M or len(self.point_index) != M:
+            raise ValueError(f"ProjectiveBundleProblem: {M} observations but {len(self.image_index)} image and "
+                             f"{len(self.point_index)} point indices")
+        for name, idx, bound in (("image_index", self.image_index, V), ("point_index", self.point_index, N)):
+            if idx.size and (idx.min() < 0 or idx.max() >= bound):
+                raise ValueError(f"ProjectiveBundleProblem: {name} outside [0, {bound})")
+        if not np.all(np.isfinite(self.points)):
+            raise ValueError("ProjectiveBundleProblem: points must be finite (NaN rows are not allowed)")
+        if self.fixed_cameras is None:
+            self.fixed_cameras = np.zeros(V, dtype=bool)
+        self.fixed_cameras = np.asarray(self.fixed_cameras, dtype=bool).reshape(V)
+        if self.gauge is not None:
+            r, g = self.gauge
+            if not (0 <= r < V and 0 <= g < V and r != g):
+                raise ValueError(f"ProjectiveBundleProblem: gauge cameras {self.gauge} invalid for {V} cameras")
+
+    @property
+    def num_cameras(self) -> int:
+        return len(self.cameras)
+
+    def reprojection_errors(self) -> np.ndarray:
+        """(M,) reprojection error of each observation in pixels (inf for a point at infinity)."""
+        r, valid = _residuals(self.cameras, self.points, self.image_index, self.point_index, self.observations,
+                              self.error_scale)
+        return np.where(valid, np.linalg.norm(r, axis=1), np.inf)
+
+
+def gauge_basis(P_ref: np.ndarray, P_gauge: np.ndarray) -> np.ndarray:
+    """(12, 7) orthonormal basis of the updates of ``P_gauge`` that are not a projective gauge motion.
+
+    The transformations H = I + G that keep P_ref fixed up to scale (P_ref G = λ P_ref, a 5-dim space
+    including G = I) move P_gauge along P_gauge G; the basis spans the orthogonal complement of those
+    5 directions (which include P_gauge itself, the scale) in R¹².
+    """
+    p_ref = np.asarray(P_ref, dtype=np.float64).reshape(3, 4)
+    system = np.hstack([np.kron(p_ref, np.eye(4)), -p_ref.reshape(12, 1)])  # (12, 17) in (vec G, λ)
+    _, S, Vt = np.linalg.svd(system)
+    rank = int(np.count_nonzero(S > 1e-10 * S[0]))
+    stabiliser = Vt[rank:, :16].reshape(-1, 4, 4)  # the G of each null vector
+    directions = np.einsum("ij,kjl->kil", np.asarray(P_gauge, dtype=np.float64), stabiliser).reshape(-1, 12)
+    _, S2, Vt2 = np.linalg.svd(directions)
+    rank2 = int(np.count_nonzero(S2 > 1e-10 * S2[0]))
+    return Vt2[rank2:].T
+
+
+def _residuals(P, X, image_index, point_index, observations, error_scale):
+    y = np.einsum("mij,mj->mi", P[image_index], X[point_index])
+    w = y[:, 2]
+    valid = np.abs(w) > _AT_INFINITY * np.linalg.norm(y, axis=1)
+    inv = np.where(valid, 1.0 / np.where(valid, w, 1.0), 0.0)
+    r = error_scale[image_index, None] * (y[:, :2] * inv[:, None] - observations)
+    r[~valid] = 0.0
+    return r, valid
+
+
+@dataclass
+class _Layout:
+    camera_basis: np.ndarray  # (V, 12, 11), zero columns where unused
+    camera_table: np.ndarray  # (V, 11) global index of each camera parameter, -1 when unused
+    num_camera_params: int
+    obs_of_camera: list[np.ndarray]
+
+
+def _layout(problem: ProjectiveBundleProblem, P: np.ndarray) -> _Layout:
+    V = problem.num_cameras
+    basis = np.zeros((V, 12, _CAMERA_DOF))
+    table = np.full((V, _CAMERA_DOF), -1, dtype=np.int64)
+    fixed = problem.fixed_cameras.copy()
+    gauge_cam = -1
+    if problem.gauge is not None:
+        fixed[problem.gauge[0]] = True
+        gauge_cam = problem.gauge[1]
+    count = 0
+    for v in range(V):
+        if fixed[v]:
+            continue
+        B = gauge_basis(P[problem.gauge[0]], P[v]) if v == gauge_cam else _householder_basis(P[v].reshape(12))
+        k = B.shape[1]
+        basis[v, :, :k] = B
+        table[v, :k] = np.arange(count, count + k)
+        count += k
+    order = np.argsort(problem.image_index, kind="stable")
+    bounds = np.searchsorted(problem.image_index[order], np.arange(V + 1))
+    obs_of_camera = [order[bounds[v]:bounds[v + 1]] for v in range(V)]
+    return _Layout(basis, table, count, obs_of_camera)
+
+
+def _linearize(problem: ProjectiveBundleProblem, layout: _Layout, P: np.ndarray, X: np.ndarray):
+    """Residuals (M, 2), validity (M,), camera Jacobians (M, 2, 11), point Jacobians (M, 2, 3) and
+    the point tangent bases (N, 4, 3)."""
+    img, pt = problem.image_index, problem.point_index
+    Pm, Xm = P[img], X[pt]
+    y = np.einsum("mij,mj->mi", Pm, Xm)
+    w = y[:, 2]
+    valid = np.abs(w) > _AT_INFINITY * np.linalg.norm(y, axis=1)
+    inv = np.where(valid, 1.0 / np.where(valid, w, 1.0), 0.0)
+    s = problem.error_scale[img]
+    r = s[:, None] * (y[:, :2] * inv[:, None] - problem.observations)
+    r[~valid] = 0.0
+    A = np.zeros((len(img), 2, 3))
+    A[:, 0, 0] = A[:, 1, 1] = s * inv
+    A[:, 0, 2] = -s * y[:, 0] * inv * inv
+    A[:, 1, 2] = -s * y[:, 1] * inv * inv
+    J_vec = np.einsum("mar,mc->marc", A, Xm).reshape(len(img), 2, 12)
+    J_cam = np.zeros((len(img), 2, _CAMERA_DOF))
+    for v, obs in enumerate(layout.obs_of_camera):
+        if len(obs) and layout.camera_table[v, 0] >= 0:
+            J_cam[obs] = J_vec[obs] @ layout.camera_basis[v]
+    point_basis = _householder_basis(X)
+    J_pt = np.einsum("mar,mrc,mcl->mal", A, Pm, point_basis[pt])
+    return r, valid, J_cam, J_pt, point_basis
+
+
+def _robust_cost(r: np.ndarray, valid: np.ndarray, loss) -> tuple[float, np.ndarray]:
+    rho, d1, _ = loss.evaluate(np.einsum("mk,mk->m", r, r))
+    return 0.5 * float(np.sum(np.where(valid, rho, 0.0))), np.where(valid, d1, 0.0)
+
+
+def projective_bundle_adjust(problem: ProjectiveBundleProblem, options: BundleOptions | None = None) -> BundleSummary:
+    """Solve the projective bundle problem in place (its cameras and points are updated).
+
+    Observations of a point at infinity for their camera (π undefined) are excluded and counted in the
+    summary. ``options.linear_solver`` is ignored: the reduced camera system (11 parameters per
+    camera) is factored densely.
+
+    Args:
+        problem: the :class:`ProjectiveBundleProblem`.
+        options: LM options (loss scale in pixels, iterations, tolerances), as for metric BA.
+    Returns:
+        The :class:`~photogram.ba.solver.BundleSummary` (costs ½ Σ ρ in pixels²).
+    """
+    options = options or BundleOptions()
+    start_time = time.perf_counter()
+    N = len(problem.points)
+    point_ptr, point_obs = point_observation_lists(problem.point_index, N)
+    P, X = problem.cameras.copy(), problem.points.copy()
+    t_lin = t_schur = t_solve = t_eval = 0.0
+    tic = time.perf_counter()
+    layout = _layout(problem, P)
+    r, valid, J_cam, J_pt, point_basis = _linearize(problem, layout, P, X)
+    t_lin += time.perf_counter() - tic
+    cost, weights = _robust_cost(r, valid, options.loss)
+    initial_cost = cost
+    mu, nu = options.initial_trust_region_radius, 2.0
+    history: list[IterationLog] = []
+    termination, successful, iteration = "no iterations", 0, 0
+    D = layout.num_camera_params
+    U0, g0 = np.zeros((D, D)), np.zeros(D)
+    with blas_threads(1 if D < 3000 else None):
+        for iteration in range(1, options.max_iterations + 1):
+            it_start = time.perf_counter()
+            cam_index = layout.camera_table[problem.image_index]
+            tic = time.perf_counter()
+            S, rhs, Vinv, g_p, g_c = reduced_camera_system(
+                r, weights, J_cam, cam_index, J_pt, problem.point_index, point_ptr, point_obs, D, N, 1.0 / mu,
+                options.min_diagonal, options.max_diagonal, U0, g0)
+            t_schur += time.perf_counter() - tic
+            gradient_norm = max(float(np.max(np.abs(g_c), initial=0.0)), float(np.max(np.abs(g_p), initial=0.0)))
+            if gradient_norm < options.gradient_tolerance:
+                termination, iteration = "gradient tolerance reached", iteration - 1
+                break
+            tic = time.perf_counter()
+            try:
+                delta_cam = (scipy.linalg.cho_solve(scipy.linalg.cho_factor(S, lower=True, check_finite=False), -rhs,
+                                                    check_finite=False) if D else np.zeros(0))
+                solved = bool(np.all(np.isfinite(delta_cam)))
+            except (np.linalg.LinAlgError, ValueError):
+                solved = False
+            t_solve += time.perf_counter() - tic
+            if not solved:
+                mu, nu = mu / nu, 2.0 * nu
+                if mu < options.min_trust_region_radius:
+                    termination = "trust region radius below minimum"
+                    break
+                continue
+            delta_pt = back_substitute(delta_cam, weights, J_cam, cam_index, J_pt, point_ptr, point_obs, Vinv, g_p)
+            step_norm = float(np.sqrt(delta_cam @ delta_cam + np.sum(delta_pt * delta_pt)))
+            # the parameters are unit vectors: ‖x‖² = V + N
+            if step_norm <= options.parameter_tolerance * (np.sqrt(len(P) + N) + options.parameter_tolerance):
+                termination = "parameter tolerance reached"
+                break
+            predicted = model_cost_decrease(r, weights, J_cam, cam_index, J_pt, problem.point_index, delta_cam,
+                                            delta_pt)
+            P_new, X_new = _apply_step(layout, P, X, point_basis, delta_cam, delta_pt)
+            tic = time.perf_counter()
+            r_new, valid_new = _residuals(P_new, X_new, problem.image_index, problem.point_index,
+                                          problem.observations, problem.error_scale)
+            t_eval += time.perf_counter() - tic
+            new_cost, _ = _robust_cost(r_new, valid_new & valid, options.loss)
+            actual = cost - new_cost
+            ratio = actual / predicted if predicted > 0 else -1.0
+            accepted = bool(np.isfinite(new_cost) and ratio > options.min_relative_decrease)
+            history.append(IterationLog(iteration, new_cost if accepted else cost, actual, gradient_norm, step_norm,
+                                        mu, accepted, time.perf_counter() - it_start,
+                                        time.perf_counter() - start_time))
+            if options.verbose:
+                logger.info("projective BA iter %3d cost %.6e change %+.3e |g| %.3e |step| %.3e radius %.3e %s",
+                            iteration, history[-1].cost, actual, gradient_norm, step_norm, mu,
+                            "accepted" if accepted else "rejected")
+            if accepted:
+                successful += 1
+                mu = min(mu / max(1.0 / 3.0, 1.0 - (2.0 * ratio - 1.0) ** 3), options.max_trust_region_radius)
+                nu = 2.0
+                P, X = P_new, X_new
+                relative_change = actual / cost if cost > 0 else 0.0
+                tic = time.perf_counter()
+                layout = _layout(problem, P)
+                r, valid, J_cam, J_pt, point_basis = _linearize(problem, layout, P, X)
+                t_lin += time.perf_counter() - tic
+                cost, weights = _robust_cost(r, valid, options.loss)
+                if relative_change < options.function_tolerance:
+                    termination = "function tolerance reached"
+                    break
+            else:
+                mu, nu = mu / nu, 2.0 * nu
+                if mu < options.min_trust_region_radius:
+                    termination = "trust region radius below minimum"
+                    break
+        else:
+            termination = "maximum iterations reached"
+    problem.cameras[:] = P
+    problem.points[:] = X
+    return BundleSummary(initial_cost, cost, iteration, successful, termination, time.perf_counter() - start_time,
+                         t_lin, t_schur, t_solve, t_eval, len(problem.observations), int((~valid).sum()), history)
+
+
+def _apply_step(layout: _Layout, P: np.ndarray, X: np.ndarray, point_basis: np.ndarray, delta_cam: np.ndarray,
+                delta_pt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """P ← (P + B δ)/‖·‖ per camera, X ← (X + B δ)/‖·‖ per point."""
+    table = layout.camera_table
+    padded = np.where(table >= 0, delta_cam[np.maximum(table, 0)] if len(delta_cam) else 0.0, 0.0)
+    P_new = P + np.einsum("vkl,vl->vk", layout.camera_basis, padded).reshape(P.shape)
+    X_new = X + np.einsum("nij,nj->ni", point_basis, delta_pt)
+    return normalize_cameras(P_new), normalize_points(X_new)
+
+
+__all__ = ["ProjectiveBundleProblem", "gauge_basis", "projective_bundle_adjust"]
