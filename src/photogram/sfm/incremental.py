@@ -26,6 +26,7 @@ from photogram.robust.losses import RobustLoss
 from photogram.robust.ransac import RansacOptions
 from photogram.scene.reconstruction import INVALID_POINT3D_ID, Image, Reconstruction
 from photogram.scene.two_view_geometry import TwoViewConfiguration, TwoViewGeometry
+from photogram.sfm.planar import initial_pair_geometry
 from photogram.sfm.tracks import Tracks, build_tracks
 
 logger = logging.getLogger(__name__)
@@ -50,6 +51,11 @@ class MapperOptions:
             ``small_model_images``); in between, a local adjustment of the new image and its
             ``local_ba_num_images - 1`` best-connected neighbours.
         min_model_images: a model needs this many images to be kept.
+        init_from_homography: a PLANAR pair (one homography explains its matches) may initialise a
+            model, with the relative pose of the homography decomposition that the other views of the
+            plane agree with (:func:`photogram.sfm.planar.initial_pair_geometry`); False: E-only
+            initialisation (CALIBRATED pairs), which fails on a planar scene. Pure-rotation
+            (PANORAMIC) pairs never initialise: nothing can be triangulated from them.
     """
 
     init_min_num_inliers: int = 100
@@ -70,6 +76,7 @@ class MapperOptions:
     ba_max_iterations: int = 50
     ba_intermediate_iterations: int = 15
     local_ba_num_images: int = 6
+    init_from_homography: bool = True
 
 
 @dataclass
@@ -139,7 +146,8 @@ def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
         model = None
         for pair in _initial_pair_candidates(geometries, available, options, tried_pairs):
             tried_pairs.add(pair)
-            model = _initialize(cameras, images, tracks, pair, geometries[pair], options)
+            model = _initialize(cameras, images, tracks, pair, initial_pair_geometry(pair, geometries, cameras, images)
+                                if options.init_from_homography else geometries[pair], options)
             if model is not None:
                 break
         if model is None:
@@ -169,7 +177,8 @@ def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
 def _fill_triangulation_angles(cameras, images, geometries) -> None:
     """Median triangulation angle of calibrated pairs that lack it (a COLMAP database does not store it)."""
     for (id1, id2), g in geometries.items():
-        if g.tri_angle > 0 or g.cam2_from_cam1 is None or g.config != TwoViewConfiguration.CALIBRATED:
+        if g.tri_angle > 0 or g.cam2_from_cam1 is None or g.config not in (TwoViewConfiguration.CALIBRATED,
+                                                                             TwoViewConfiguration.PLANAR):
             continue
         m = g.inlier_matches
         im1, im2 = images.get(id1), images.get(id2)
@@ -182,10 +191,13 @@ def _fill_triangulation_angles(cameras, images, geometries) -> None:
 
 def _initial_pair_candidates(geometries: dict[tuple[int, int], TwoViewGeometry], available: set[int],
                              options: MapperOptions, tried: set[tuple[int, int]]):
-    """Pairs with a calibrated relative pose, best first, the angle requirement relaxed stepwise."""
+    """Pairs with a calibrated (or, with ``init_from_homography``, planar) relative pose, best first, the
+    angle requirement relaxed stepwise."""
+    configs = ((TwoViewConfiguration.CALIBRATED, TwoViewConfiguration.PLANAR) if options.init_from_homography
+               else (TwoViewConfiguration.CALIBRATED,))
     usable = [(pair, g) for pair, g in geometries.items()
               if pair not in tried and pair[0] in available and pair[1] in available
-              and g.config == TwoViewConfiguration.CALIBRATED and g.cam2_from_cam1 is not None
+              and g.config in configs and g.cam2_from_cam1 is not None
               and g.num_inliers >= options.init_min_num_inliers]
     angle = options.init_min_tri_angle_deg
     seen = set()
@@ -199,6 +211,9 @@ def _initial_pair_candidates(geometries: dict[tuple[int, int], TwoViewGeometry],
 
 def _initialize(cameras, images, tracks: Tracks, pair: tuple[int, int], geometry: TwoViewGeometry,
                 options: MapperOptions) -> _Model | None:
+    if geometry.config == TwoViewConfiguration.PANORAMIC or not np.any(geometry.cam2_from_cam1.translation):
+        logger.info("initial pair %s rejected: a pure rotation, nothing to triangulate", pair)
+        return None
     model = _Model(cameras, images, tracks)
     id1, id2 = pair
     model.rec.images[id1].cam_from_world = Rigid3()
