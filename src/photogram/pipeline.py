@@ -14,6 +14,7 @@ import multiprocessing
 import os
 import time
 import warnings
+from collections.abc import Iterable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -37,6 +38,7 @@ from photogram.io.images import (
     read_image,
 )
 from photogram.io.workspace import Workspace, atomic_write_json, config_hash
+from photogram.progress import progress
 from photogram.scene.reconstruction import Image, Reconstruction
 from photogram.scene.two_view_geometry import TwoViewConfiguration
 from photogram.sfm.incremental import MapperOptions, MappingReport, incremental_mapping
@@ -54,6 +56,7 @@ class FeatureConfig:
         camera_file: known intrinsics for every image (COLMAP cameras.txt line, OpenCV YAML, K file...).
         camera_model: model of cameras seeded from EXIF when no camera file is given.
         single_camera: one camera for all images of the same size (else one per image).
+        num_workers: extraction processes (0: one per CPU core; 1: in this process).
     """
 
     sift: SiftOptions = field(default_factory=SiftOptions)
@@ -62,6 +65,7 @@ class FeatureConfig:
     camera_file: str | None = None
     camera_model: str = "SIMPLE_RADIAL"
     single_camera: bool = True
+    num_workers: int = 0
 
 
 @dataclass(frozen=True)
@@ -117,53 +121,134 @@ def _camera_for(path: Path, image: np.ndarray, config: FeatureConfig) -> tuple[C
     return Camera(cls.name, width, height, cls.default_params(width, height, focal)), prior
 
 
+_FEATURE_TABLES = ("two_view_geometries", "matches", "descriptors", "keypoints", "pose_priors", "frame_data",
+                   "frames", "images", "rig_sensors", "rigs", "cameras")
+
+
+def stage_hash(config) -> str:
+    """Config hash of a stage's dataclass config; ``num_workers`` is left out (it changes no result)."""
+    fields = asdict(config)
+    fields.pop("num_workers", None)
+    return config_hash(fields)
+
+
+def _begin_stage(workspace: Workspace, stage: str, digest: str, tables: tuple[str, ...],
+                 downstream: tuple[str, ...]) -> None:
+    """Start ``stage``: when its last run used another config, its outputs (``tables``) and the
+    records of the ``downstream`` stages are dropped first, so nothing mixes two configs."""
+    record = workspace.stage_record(stage)
+    if record is not None and record.get("config_hash") != digest:
+        logger.warning("%s: the configuration changed since the last run; recomputing the %s stage and "
+                       "everything after it", workspace.root, stage)
+        workspace.db.clear(*tables)
+        for later in downstream:
+            workspace.invalidate(later)
+    workspace.mark_started(stage, digest)
+
+
+_FEATURE_WORKER: dict = {}
+
+
+def _feature_worker_init(config: FeatureConfig, single_thread: bool) -> None:
+    import cv2
+
+    if single_thread:  # several extraction processes: no OpenCV thread pools fighting for the cores
+        cv2.setNumThreads(1)
+    _FEATURE_WORKER["config"] = config
+
+
+def _extract_image(path: Path):
+    """Read one image and extract its features (runs in a worker process).
+
+    Returns:
+        (name, keypoints (N, 4) | None, descriptors (N, 128) | None, (width, height), camera,
+        prior_focal_length, error message | None).
+    """
+    config = _FEATURE_WORKER["config"]
+    try:
+        image = read_image(path)
+    except ImageReadError as err:
+        return path.name, None, None, None, None, False, str(err)
+    features = extract_harris(image, config.harris) if config.detector == "harris" else extract_sift(image,
+                                                                                                   config.sift)
+    camera, prior = _camera_for(path, image, config)
+    return (path.name, features.keypoints, features.descriptors, (image.shape[1], image.shape[0]), camera, prior,
+            None)
+
+
 def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureConfig | None = None) -> StageReport:
-    """Detect and describe features of every image of ``image_dir`` into the workspace database."""
+    """Detect and describe features of every image of ``image_dir`` into the workspace database.
+
+    Images are read and described in ``config.num_workers`` processes (0: one per core) and written
+    here, one transaction per image, as they finish; images that already have keypoints are skipped.
+    A changed config recomputes the features and drops the matches (see :func:`_begin_stage`).
+    Unreadable images are skipped with a warning naming the file and the reason.
+    """
     config = config or FeatureConfig()
     if config.detector not in ("sift", "harris"):
         raise ValueError(f"unknown detector {config.detector!r}; use 'sift' or 'harris'")
     start = time.perf_counter()
     report = StageReport()
+    paths = list_images(image_dir)  # raises on a folder without images
+    digest = stage_hash(config)
+    _begin_stage(workspace, "features", digest, _FEATURE_TABLES, ("matching", "mapping"))
     db = workspace.db
     shared: dict[tuple[int, int], int] = {}  # image size -> camera id (single-camera mode)
     for camera_id, camera in db.cameras().items():
         shared.setdefault((camera.width, camera.height), camera_id)
-    for path in list_images(image_dir):
-        name = path.name
+    todo = []
+    for path in paths:
         try:
-            image_id = db.image_id(name)
-            if db.has_keypoints(image_id):
+            if db.has_keypoints(db.image_id(path.name)):
                 report.skipped += 1
                 continue
         except KeyError:
-            image_id = None
-        try:
-            image = read_image(path)
-        except ImageReadError as err:
-            warnings.warn(f"skipping {path}: {err}", UserWarning, stacklevel=2)
-            report.failed[name] = str(err)
-            continue
-        features = extract_harris(image, config.harris) if config.detector == "harris" else extract_sift(image,
-                                                                                                       config.sift)
+            pass
+        todo.append(path)
+
+    def store(name, keypoints, descriptors, size, camera, prior, error) -> None:
+        if error is not None:
+            warnings.warn(f"skipping {Path(image_dir) / name}: {error}", UserWarning, stacklevel=3)
+            report.failed[name] = error
+            return
         with db.transaction():
-            if image_id is None:
-                size = (image.shape[1], image.shape[0])
+            try:
+                image_id = db.image_id(name)
+            except KeyError:
                 camera_id = shared.get(size) if config.single_camera else None
                 if camera_id is None:
-                    camera, prior = _camera_for(path, image, config)
                     camera_id = db.add_camera(camera, prior_focal_length=prior)
                     shared.setdefault(size, camera_id)
                 image_id = db.add_image(name, camera_id)
-            db.add_keypoints(image_id, features.keypoints)
-            db.add_descriptors(image_id, features.descriptors)
+            db.add_keypoints(image_id, keypoints)
+            db.add_descriptors(image_id, descriptors)
         report.processed += 1
-        logger.info("features: %s: %d keypoints", name, len(features))
+        logger.debug("features: %s: %d keypoints", name, len(keypoints))
+
+    workers = min(config.num_workers or (os.cpu_count() or 1), max(len(todo), 1))
+    results: Iterable
+    if workers <= 1:
+        _feature_worker_init(config, False)
+        results = map(_extract_image, todo)
+        pool = None
+    else:
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_feature_worker_init, initargs=(config, True))
+        results = pool.map(_extract_image, todo)
+    try:
+        for result in progress(results, total=len(todo), desc="features", unit="img"):
+            store(*result)
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
     if report.processed + report.skipped == 0:
         raise ValueError(f"{image_dir}: no readable image ({len(report.failed)} unreadable)")
     report.seconds = time.perf_counter() - start
-    workspace.mark_done("features", config_hash(asdict(config)), {"images": report.processed + report.skipped,
-                                                                  "image_dir": str(Path(image_dir).resolve()),
-                                                                  "seconds": report.seconds})
+    logger.info("features: %d images described, %d already done, %d unreadable, %.1f s", report.processed,
+                report.skipped, len(report.failed), report.seconds)
+    workspace.mark_done("features", digest, {"images": report.processed + report.skipped,
+                                             "image_dir": str(Path(image_dir).resolve()),
+                                             "seconds": report.seconds})
     return report
 
 
@@ -245,10 +330,15 @@ def _match_and_verify(pair: tuple[int, int], cameras: tuple[Camera, Camera]):
 
 
 def run_matching(workspace: Workspace, config: MatchConfig | None = None) -> StageReport:
-    """Match the selected pairs and verify each geometrically; both are stored per pair."""
+    """Match the selected pairs and verify each geometrically; both are stored per pair.
+
+    Pairs already verified are skipped; a changed config recomputes every pair (see :func:`_begin_stage`).
+    """
     config = config or MatchConfig()
     start = time.perf_counter()
     report = StageReport()
+    digest = stage_hash(config)
+    _begin_stage(workspace, "matching", digest, ("two_view_geometries", "matches"), ("mapping",))
     db = workspace.db
     images = db.images()
     cameras = db.cameras()
@@ -264,32 +354,36 @@ def run_matching(workspace: Workspace, config: MatchConfig | None = None) -> Sta
             db.add_matches(pair[0], pair[1], matches, replace=True)
             db.add_two_view_geometry(pair[0], pair[1], geometry, replace=True)
         report.processed += 1
-        logger.info("matching: %d-%d: %d matches, %d inliers (%s)", pair[0], pair[1], len(matches),
-                    geometry.num_inliers, geometry.config.name)
+        logger.debug("matching: %d-%d: %d matches, %d inliers (%s)", pair[0], pair[1], len(matches),
+                     geometry.num_inliers, geometry.config.name)
 
     workers = config.num_workers or (os.cpu_count() or 1)
     pair_cameras = {p: (cameras[images[p[0]].camera_id], cameras[images[p[1]].camera_id]) for p in todo}
     if workers <= 1 or len(todo) < 4:
         _worker_init(str(db.path), config)
-        for pair in todo:
+        for pair in progress(todo, total=len(todo), desc="matching", unit="pair"):
             store(*_match_and_verify(pair, pair_cameras[pair]))
     else:
         # each process reads the (committed) features itself; results come back here to be written
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(workers, mp_context=context, initializer=_worker_init,
                                  initargs=(str(db.path), config, 1)) as pool:
-            for result in pool.map(_match_and_verify, todo, [pair_cameras[p] for p in todo], chunksize=4):
+            results = pool.map(_match_and_verify, todo, [pair_cameras[p] for p in todo], chunksize=4)
+            for result in progress(results, total=len(todo), desc="matching", unit="pair"):
                 store(*result)
     report.seconds = time.perf_counter() - start
-    workspace.mark_done("matching", config_hash(asdict(config)), {"pairs": report.processed + report.skipped,
-                                                                  "seconds": report.seconds})
+    logger.info("matching: %d pairs matched and verified, %d already done, %.1f s", report.processed,
+                report.skipped, report.seconds)
+    workspace.mark_done("matching", digest, {"pairs": report.processed + report.skipped, "seconds": report.seconds})
     return report
 
 
 def run_mapping(workspace: Workspace, options: MapperOptions | None = None, write_models: bool = True,
-                image_dir: str | Path | None = None) -> tuple[list[Reconstruction], MappingReport]:
+                image_dir: str | Path | None = None, mapper=None) -> tuple[list[Reconstruction], MappingReport]:
     """Incremental mapping from the database; models are written to ``sparse/<k>/`` with a PLY cloud
-    (points coloured from the images in ``image_dir`` when given)."""
+    (points coloured from the images in ``image_dir`` when given). ``mapper`` replaces
+    :func:`incremental_mapping` (same signature), e.g. :func:`photogram.sfm.projective.uncalibrated_mapper`;
+    a report with ``summary()`` is written into the mapping report."""
     options = options or MapperOptions()
     start = time.perf_counter()
     if image_dir is None:  # the folder the features stage read, when it recorded one
@@ -301,7 +395,7 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
                               db.read_keypoints(image_id)[:, :2].astype(np.float64))
               for image_id, record in db.images().items() if db.has_keypoints(image_id)}
     geometries = db.all_two_view_geometries()
-    models, report = incremental_mapping(cameras, images, geometries, options)
+    models, report = (mapper or incremental_mapping)(cameras, images, geometries, options)
     if write_models:
         from photogram.io.colmap_model import write_model
         from photogram.io.ply import write_ply
@@ -330,6 +424,7 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
                         "mean_track_length": m.mean_track_length(),
                         "mean_reprojection_error_px": m.mean_reprojection_error()} for m in models],
             "unregistered": {images[i].name: reason for i, reason in report.unregistered_reasons.items()},
+            **({"route": report.summary()} if hasattr(report, "summary") else {}),
         })
     workspace.mark_done("mapping", config_hash(asdict(options)))
     return models, report

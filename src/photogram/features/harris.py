@@ -14,7 +14,7 @@ import cv2
 import numpy as np
 
 from photogram.camera.pixels import pixels_from_opencv
-from photogram.features.sift import Features, normalise_descriptors, to_gray_uint8
+from photogram.features.sift import Features, SiftOptions, describe_sift, dsp_scales_of, to_gray_uint8
 from photogram.io.images import downscale_for_features
 
 
@@ -31,6 +31,7 @@ class HarrisOptions:
         harris_k: Harris' k (with ``use_harris``; otherwise Shi–Tomasi's minimum eigenvalue).
         descriptor_size: SIFT patch size in detection pixels.
         root_sift: RootSIFT descriptors.
+        domain_size_pooling: DSP-SIFT descriptors with :class:`SiftOptions`' default window scales.
     """
 
     max_image_size: int = 1600
@@ -42,6 +43,7 @@ class HarrisOptions:
     harris_k: float = 0.04
     descriptor_size: float = 12.0
     root_sift: bool = True
+    domain_size_pooling: bool = False
 
 
 def extract_harris(image: np.ndarray, options: HarrisOptions | None = None) -> Features:
@@ -68,11 +70,11 @@ def extract_harris(image: np.ndarray, options: HarrisOptions | None = None) -> F
                                (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 0.01))
     keypoints = [cv2.KeyPoint(float(x), float(y), options.descriptor_size) for x, y in corners.reshape(-1, 2)]
     # upright descriptors (angle -1): corners have no reliable orientation of their own
-    keypoints, desc = cv2.SIFT_create().compute(gray, keypoints)
+    dsp = dsp_scales_of(SiftOptions(domain_size_pooling=True)) if options.domain_size_pooling else None
+    keypoints, desc = describe_sift(gray, keypoints, cv2.SIFT_create(), options.root_sift, dsp)
     if desc is None or len(keypoints) == 0:
         return Features(np.zeros((0, 4)), np.zeros((0, 128), dtype=np.float32))
     xy = pixels_from_opencv(np.array([kp.pt for kp in keypoints], dtype=np.float64)) / small_from_full
     size = np.full(len(keypoints), options.descriptor_size / float(np.mean(small_from_full)))
     angle = np.zeros(len(keypoints))
-    desc = normalise_descriptors(desc, options.root_sift)
     return Features(np.column_stack([xy, size, angle]), desc)

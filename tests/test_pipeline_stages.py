@@ -1,0 +1,69 @@
+"""The features and matching stages on real image files: parallel = serial, resume, config changes."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from photogram.camera import Camera
+from photogram.features.sift import SiftOptions
+from photogram.io.workspace import Workspace
+from photogram.pipeline import FeatureConfig, MatchConfig, run_features, run_matching
+from photogram.scene.render import box_room_scene, render
+from photogram.scene.synthetic import look_at
+
+
+@pytest.fixture(scope="module")
+def image_dir(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("room")
+    patches = box_room_scene(np.random.default_rng(1))
+    camera = Camera("PINHOLE", 400, 300, [325.0, 325.0, 200.0, 150.0])
+    for k, angle in enumerate(np.linspace(-0.3, 0.3, 4)):
+        center = np.array([3.5 * np.sin(angle) + 0.4, -0.6, 1.6 - 4.5 * np.cos(angle)])
+        cv2.imwrite(str(folder / f"v{k}.png"), render(patches, camera, look_at(center, np.array([0.2, 0.6, 2.0]))))
+    (folder / "broken.jpg").write_bytes(b"not a jpeg")
+    return folder
+
+
+def _features(root) -> dict[str, np.ndarray]:
+    with Workspace(root) as ws:
+        db = ws.db
+        return {r.name: db.read_keypoints(i) for i, r in db.images().items()}
+
+
+def test_parallel_extraction_equals_serial_and_skips_unreadable(image_dir, tmp_path) -> None:
+    sift = SiftOptions(max_num_features=500)
+    for workers, name in ((1, "serial"), (2, "parallel")):
+        with Workspace(tmp_path / name) as ws, pytest.warns(UserWarning, match=r"broken\.jpg"):
+            report = run_features(ws, image_dir, FeatureConfig(sift=sift, num_workers=workers))
+        assert report.processed == 4 and set(report.failed) == {"broken.jpg"}
+    serial, parallel = _features(tmp_path / "serial"), _features(tmp_path / "parallel")
+    assert sorted(serial) == sorted(parallel) == [f"v{k}.png" for k in range(4)]
+    for name in serial:
+        np.testing.assert_array_equal(serial[name], parallel[name])
+
+
+def test_rerun_resumes_and_a_changed_config_recomputes(image_dir, tmp_path) -> None:
+    config = FeatureConfig(sift=SiftOptions(max_num_features=300), num_workers=1)
+    with Workspace(tmp_path / "ws") as ws:
+        with pytest.warns(UserWarning):
+            run_features(ws, image_dir, config)
+        run_matching(ws, MatchConfig(num_workers=1))
+        assert len(ws.db.all_two_view_geometries()) == 6
+        # same config (the worker count is not part of it): nothing is redone
+        with pytest.warns(UserWarning):
+            again = run_features(ws, image_dir, FeatureConfig(sift=config.sift, num_workers=2))
+        assert again.processed == 0 and again.skipped == 4
+        assert run_matching(ws, MatchConfig(num_workers=2)).skipped == 6
+        # another matching config: every pair again, the features stay
+        redone = run_matching(ws, MatchConfig(num_workers=1, guided=True))
+        assert redone.processed == 6 and redone.skipped == 0
+        # another feature config: features recomputed, the matches of the old features dropped
+        with pytest.warns(UserWarning):
+            changed = run_features(ws, image_dir, FeatureConfig(sift=SiftOptions(max_num_features=150),
+                                                                num_workers=1))
+        assert changed.processed == 4
+        assert len(ws.db.all_two_view_geometries()) == 0
+        assert ws.stage_record("matching") is None and ws.stage_record("mapping") is None
+        assert max(len(k) for k in _features(tmp_path / "ws").values()) <= 150
