@@ -7,7 +7,7 @@ import importlib
 import sys
 
 # modules of photogram.commands, each with register(commands); one line per command family
-COMMAND_MODULES: tuple[str, ...] = ()
+COMMAND_MODULES: tuple[str, ...] = ("calibrate", "undistort")
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
