@@ -70,6 +70,8 @@ class AutoCalibrationOptions:
         refine: run the nonlinear refinement.
         principal_point: "auto" (free when the views determine it, else at the image centre), "free"
             or "centre" in the refinement.
+        max_principal_point_sigma: with "auto", principal points whose standard deviation (from the
+            refinement's covariance) exceeds this are held at the image centre instead.
         lm: stopping rules of the refinement.
     """
 
@@ -85,6 +87,7 @@ class AutoCalibrationOptions:
     confidence: float = 0.999
     refine: bool = True
     principal_point: str = "auto"
+    max_principal_point_sigma: float = 0.01
     lm: LMOptions = field(default_factory=lambda: LMOptions(max_iterations=100, function_tolerance=1e-15))
 
     def __post_init__(self) -> None:
@@ -373,12 +376,30 @@ def _refine(P: np.ndarray, groups: np.ndarray, Q0: np.ndarray, free_pp: bool,
     model = _RefinementModel(Pf, groups, ref_group, G, free_pp)
     if options.refine:
         theta = levenberg_marquardt(model.evaluate, theta, lambda x, d: x + d, None, options.lm).x
-    r, _ = model.evaluate(theta)
+    r, J = model.evaluate(theta)
     f, u, v = theta[3 + 3 * ref_group: 6 + 3 * ref_group]
     K_ref = _calibration(f, u, v)
     H = T @ np.block([[K_ref, np.zeros((3, 1))], [-(theta[:3] @ K_ref)[None], np.ones((1, 1))]])
     Ks = np.stack([_calibration(*theta[3 + 3 * g: 6 + 3 * g]) for g in range(G)])
-    return H, Ks, float(np.sqrt(np.mean(r**2)))
+    return H, Ks, float(np.sqrt(np.mean(r**2))), _principal_point_sigma(r, J, free_pp)
+
+
+def _principal_point_sigma(r: np.ndarray, J: np.ndarray, free_pp: bool) -> float:
+    """Largest standard deviation of a principal-point coordinate from the refinement's Gauss–Newton
+    covariance σ²(JᵀJ)⁻¹, σ² the residual variance (normalised units; 0 when not estimated)."""
+    if not free_pp:
+        return 0.0
+    A = J.reshape(-1, J.shape[-1])
+    free = np.flatnonzero(np.any(A != 0, axis=0))
+    redundancy = A.shape[0] - len(free)
+    if redundancy <= 0:
+        return np.inf
+    try:
+        cov = np.linalg.inv(A[:, free].T @ A[:, free]) * (float(r.ravel() @ r.ravel()) / redundancy)
+    except np.linalg.LinAlgError:
+        return np.inf
+    is_pp = np.isin(free, np.concatenate([np.arange(4, J.shape[-1], 3), np.arange(5, J.shape[-1], 3)]))
+    return float(np.sqrt(np.max(np.diag(cov)[is_pp], initial=0.0)))
 
 
 def rectifying_homography(Q: np.ndarray) -> np.ndarray:
@@ -457,44 +478,26 @@ def autocalibrate(cameras: np.ndarray, image_sizes: np.ndarray, groups: np.ndarr
             f"near the centre) in at least 3 of the {V} views: the projective reconstruction may be wrong or "
             "the motion critical")
     inliers = result.inlier_mask
-    notes = []
-    used_groups = np.unique(groups[inliers], return_inverse=True)[1]
-    if options.principal_point == "auto":
-        free_pp = _constraints_suffice(int(inliers.sum()), int(used_groups.max()) + 1)
-        if not free_pp:
-            notes.append(f"principal points held at the image centres: {int(inliers.sum())} views do not "
-                         "determine them")
-    else:
-        free_pp = options.principal_point == "free"
-    order = np.flatnonzero(inliers)
-    refined = _refine(Pn[order], used_groups, result.model, free_pp, options)
+    notes: list[str] = []
+    refined = _refine_with_policy(Pn, groups, inliers, result.model, options, notes)
     if refined is None:
         raise AutoCalibrationError("auto-calibration: the absolute dual quadric does not give a positive "
                                    "definite image of the absolute conic in the reference view")
-    H, K_groups, rms = refined
-    # the refinement may drift to implausible intrinsics when the data are weak: keep it only if plausible
-    K_views = K_groups[used_groups]
-    if options.refine and free_pp and np.any(_plausibility(K_views, np.ones(len(order), dtype=bool), options) > 1):
-        notes.append("refinement with free principal points gave implausible intrinsics; principal points held "
-                     "at the image centres")
-        free_pp = False
-        H, K_groups, rms = _refine(Pn[order], used_groups, result.model, False, options)
+    H, K_groups, rms, free_pp = refined
     Q = H @ np.diag([1.0, 1.0, 1.0, 0.0]) @ H.T
     Q /= np.linalg.norm(Q)
     # the views the refined quadric makes plausible (the linear one, biased by its centred principal
     # points, may have missed some): refine once more on them when they changed
     plausible = estimator.residuals(Q) < 1.0
     if plausible.sum() >= 3 and np.any(plausible != inliers):
-        inliers = plausible
-        order = np.flatnonzero(inliers)
-        used_groups = np.unique(groups[inliers], return_inverse=True)[1]
-        if options.principal_point == "auto" and not free_pp and not any("implausible" in n for n in notes):
-            free_pp = _constraints_suffice(int(inliers.sum()), int(used_groups.max()) + 1)
-        again = _refine(Pn[order], used_groups, Q, free_pp, options)
+        again = _refine_with_policy(Pn, groups, plausible, Q, options, notes)
         if again is not None:
-            H, K_groups, rms = again
+            inliers = plausible
+            H, K_groups, rms, free_pp = again
             Q = H @ np.diag([1.0, 1.0, 1.0, 0.0]) @ H.T
             Q /= np.linalg.norm(Q)
+    order = np.flatnonzero(inliers)
+    used_groups = np.unique(groups[inliers], return_inverse=True)[1]
     # every view's K: its group's (outlier views of a known group get the group's K, the others their own)
     K_n, _ = _intrinsics_from_quadric(Pn, Q)
     group_K = {int(groups[i]): K_groups[used_groups[k]] for k, i in enumerate(order)}
@@ -506,6 +509,36 @@ def autocalibrate(cameras: np.ndarray, image_sizes: np.ndarray, groups: np.ndarr
             Ki = _calibration(0.5 * (Kn[0, 0] + Kn[1, 1]), Kn[0, 2], Kn[1, 2])
         K_out[i] = np.linalg.solve(T[i], Ki)
     return AutoCalibrationResult(H, Q, K_out, groups, inliers, free_pp, rms, result.num_iterations, notes)
+
+
+def _refine_with_policy(Pn: np.ndarray, groups: np.ndarray, inliers: np.ndarray, Q0: np.ndarray,
+                        options: AutoCalibrationOptions, notes: list[str]):
+    """The refinement on the inlier views with the principal-point policy of ``options``: free when
+    asked, or with "auto" when the views determine them, are well conditioned (standard deviation
+    below ``max_principal_point_sigma``) and plausible; else at the image centres (said in ``notes``).
+    Returns (H, K per group, rms, principal points free) or None."""
+    order = np.flatnonzero(inliers)
+    used_groups = np.unique(groups[inliers], return_inverse=True)[1]
+    num_groups = int(used_groups.max()) + 1
+    free_pp = options.principal_point == "free"
+    if options.principal_point == "auto":
+        free_pp = _constraints_suffice(len(order), num_groups)
+        if not free_pp:
+            notes.append(f"principal points held at the image centres: {len(order)} views do not determine them")
+    refined = _refine(Pn[order], used_groups, Q0, free_pp, options)
+    if refined is None or not free_pp:
+        return None if refined is None else (*refined[:3], free_pp)
+    H, K_groups, rms, sigma = refined
+    reason = None
+    if options.principal_point == "auto" and sigma > options.max_principal_point_sigma:
+        reason = f"principal points poorly determined by the views (σ {sigma:.2g} of (w+h)/2)"
+    elif options.refine and np.any(_plausibility(K_groups[used_groups], np.ones(len(order), dtype=bool), options) > 1):
+        reason = "refinement with free principal points gave implausible intrinsics"
+    if reason is None:
+        return H, K_groups, rms, True
+    notes.append(reason + "; held at the image centres")
+    fixed = _refine(Pn[order], used_groups, Q0, False, options)
+    return None if fixed is None else (*fixed[:3], False)
 
 
 def _exhaustive_triplets(estimator: DualQuadricEstimator, V: int, options: RansacOptions):
