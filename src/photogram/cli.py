@@ -7,7 +7,7 @@ import importlib
 import sys
 
 # modules of photogram.commands, each with register(commands); one line per command family
-COMMAND_MODULES: tuple[str, ...] = ("calibrate", "undistort")
+COMMAND_MODULES: tuple[str, ...] = ("calibrate", "undistort", "homography", "mosaic")
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -78,8 +78,17 @@ def _logging(args: argparse.Namespace) -> None:
 def _cmd_reconstruct(args: argparse.Namespace) -> int:
     import time
 
+    if getattr(args, "given_matches", None) or getattr(args, "report_stages", False):
+        if not args.given_matches:
+            raise ValueError("--report-stages needs --given-matches DIR")
+        from photogram.commands.given_matches import reconstruct_given_matches
+
+        return reconstruct_given_matches(args)
+    if args.images is None:
+        raise ValueError("give the image folder (or --given-matches DIR)")
+
     from photogram.io.workspace import Workspace
-    from photogram.pipeline import run_features, run_mapping, run_matching
+    from photogram.pipeline import mapping_route, run_features, run_mapping, run_matching
 
     _logging(args)
     features, matching, mapper = _configs(args)
@@ -92,9 +101,12 @@ def _cmd_reconstruct(args: argparse.Namespace) -> int:
         run_matching(ws, matching)
         timings["matching"] = time.perf_counter() - start
         start = time.perf_counter()
-        models, mapping = run_mapping(ws, mapper, image_dir=args.images)
+        _, route_mapper = mapping_route(ws, args.intrinsics, args.camera)
+        models, mapping = run_mapping(ws, mapper, image_dir=args.images, mapper=route_mapper)
         timings["mapping"] = time.perf_counter() - start
     _print_models(models, mapping, args.output)
+    for line in getattr(mapping, "lines", list)():  # the uncalibrated route's stages and recovered K
+        print("  " + line)
     for name, reason in sorted(report.failed.items()):
         print(f"  skipped {name}: {reason}")
     print("  time: " + ", ".join(f"{k} {v:.1f} s" for k, v in timings.items()))
@@ -184,11 +196,17 @@ def build_parser() -> argparse.ArgumentParser:
                        help="re-match unmatched keypoints inside the epipolar band of each verified pair")
 
     rec = commands.add_parser("reconstruct", help="features, matching, verification and incremental mapping")
-    rec.add_argument("images", help="folder of images")
+    rec.add_argument("images", nargs="?", help="folder of images")
     rec.add_argument("-o", "--output", required=True, help="workspace folder (created; re-runs resume)")
+    rec.add_argument("--given-matches", default=None, help="use the matching*.txt files of this folder (course format)")
+    rec.add_argument("--report-stages", action="store_true",
+                     help="with --given-matches: the classical pipeline and its per-step error table")
     feature_options(rec)
     match_options(rec)
     rec.add_argument("--refine-intrinsics", action="store_true", help="refine a known camera in bundle adjustment")
+    rec.add_argument("--intrinsics", choices=("auto", "unknown", "exif"), default="auto",
+                     help="unknown: projective reconstruction + auto-calibration + self-calibrating BA; exif: EXIF (or "
+                          "default) focal prior + self-calibrating BA; auto (default): by what the images carry")
     rec.add_argument("--quiet", action="store_true", help="no progress log")
     rec.set_defaults(func=_cmd_reconstruct)
 
