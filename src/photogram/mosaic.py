@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from photogram.features.asift import AsiftOptions, extract_asift, match_asift
 from photogram.features.matching import MatchingOptions, match_descriptors
 from photogram.features.sift import Features, SiftOptions, extract_sift
 from photogram.geometry.homography import (
@@ -109,9 +110,11 @@ class PairHomography:
 
 def image_homography(features_a: Features, features_b: Features, max_error: float = 2.0,
                      rng: np.random.Generator | None = None, matching: MatchingOptions | None = None,
-                     size_a: tuple[int, int] | None = None, size_b: tuple[int, int] | None = None) -> PairHomography:
-    """The homography between two images from their features: mutual ratio-test matches, then
-    :func:`estimate_homography` (LO-MSAC, transfer-error threshold ``max_error`` px, refinement).
+                     size_a: tuple[int, int] | None = None, size_b: tuple[int, int] | None = None,
+                     affine: bool = False) -> PairHomography:
+    """The homography between two images from their features: mutual ratio-test matches (or, with
+    ``affine``, :func:`photogram.features.asift.match_asift` of B into A's affine-simulated features),
+    then :func:`estimate_homography` (LO-MSAC, transfer-error threshold ``max_error`` px, refinement).
 
     Args:
         features_a, features_b: SIFT features of the two images.
@@ -122,11 +125,17 @@ def image_homography(features_a: Features, features_b: Features, max_error: floa
         matching: descriptor matching options.
         size_a, size_b: (width, height) of the images, to check that H is usable
             (:func:`homography_problem`: not near-singular, image a not folded over the horizon).
+        affine: ``features_a`` come from :func:`photogram.features.asift.extract_asift` (strong
+            viewpoint changes: graf 1→4…1→6).
     Returns:
         A :class:`PairHomography`; ``H`` is None with a message when there are fewer than 4 matches,
         the points are degenerate, or H is unusable.
     """
-    matches = match_descriptors(features_a.descriptors, features_b.descriptors, matching)
+    if affine:
+        ratio = (matching or MatchingOptions()).ratio
+        matches = match_asift(features_a, features_b, ratio=ratio)
+    else:
+        matches = match_descriptors(features_a.descriptors, features_b.descriptors, matching)
     xa, xb = features_a.xy[matches[:, 0]], features_b.xy[matches[:, 1]]
     if len(matches) < 4:
         return PairHomography(None, num_matches=len(matches),
@@ -546,6 +555,8 @@ class MosaicOptions:
         bands: multi-band levels.
         max_canvas_pixels: the canvas is scaled down beyond this.
         scale: canvas pixels per reference pixel.
+        affine: match each pair with affine-simulated features of its first image
+            (:mod:`photogram.features.asift`; strong viewpoint changes, several times slower).
     """
 
     sift: SiftOptions = field(default_factory=lambda: SiftOptions(max_image_size=1600, max_num_features=8192))
@@ -557,6 +568,7 @@ class MosaicOptions:
     bands: int = 5
     max_canvas_pixels: int = 40_000_000
     scale: float = 1.0
+    affine: bool = False
 
 
 @dataclass
@@ -605,11 +617,13 @@ def build_mosaic(images: list[np.ndarray], options: MosaicOptions | None = None,
     if n < 2:
         raise ValueError(f"a mosaic needs at least 2 images, got {n}")
     features = [extract_sift(img, options.sift) for img in images]
+    simulated = ([extract_asift(img, AsiftOptions(max_image_size=options.sift.max_image_size)) for img in images[:-1]]
+                 if options.affine else features)
     sizes = [(img.shape[1], img.shape[0]) for img in images]
     pairs = {}
     for a, b in itertools.combinations(range(n), 2):
-        pairs[(a, b)] = image_homography(features[a], features[b], options.max_error, rng, size_a=sizes[a],
-                                         size_b=sizes[b])
+        pairs[(a, b)] = image_homography(simulated[a], features[b], options.max_error, rng, size_a=sizes[a],
+                                         size_b=sizes[b], affine=options.affine)
         p = pairs[(a, b)]
         logger.info("mosaic pair %d-%d: %d matches, %d inliers%s", a, b, p.num_matches, p.num_inliers,
                     f" ({p.message})" if p.message else "")

@@ -428,3 +428,18 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
         })
     workspace.mark_done("mapping", config_hash(asdict(options)))
     return models, report
+
+
+def mapping_route(workspace: Workspace, intrinsics: str = "auto", camera_file: str | None = None):
+    """The mapping route for ``--intrinsics`` (see :func:`photogram.sfm.projective.choose_intrinsics_route`):
+    ("known" | "exif" | "unknown", the ``mapper`` for :func:`run_mapping` (None: the calibrated mapper))."""
+    from photogram.sfm.projective import choose_intrinsics_route, uncalibrated_mapper
+
+    db = workspace.db
+    cameras = db.cameras()
+    exif = bool(cameras) and all(db.prior_focal_length(camera_id) for camera_id in cameras)
+    route = choose_intrinsics_route(intrinsics, camera_file is not None, exif, len(db.image_ids()))
+    logger.info("mapping: intrinsics %s (%s)", route, {"known": "from the camera file", "exif": "EXIF or default focal "
+                "length, refined by bundle adjustment", "unknown": "projective reconstruction, auto-calibration, "
+                "self-calibrating bundle adjustment"}[route])
+    return route, (uncalibrated_mapper(db.all_matches()) if route == "unknown" else None)

@@ -29,6 +29,8 @@ def register(commands) -> None:
     p.add_argument("--camera-b", default=None, help="intrinsics of B when it differs from A's")
     p.add_argument("--max-error", type=float, default=2.0, help="inlier threshold, pixels (default 2)")
     p.add_argument("--min-inliers", type=int, default=15, help="fewer inliers than this is an error (default 15)")
+    p.add_argument("--affine", action="store_true",
+                   help="affine-simulated SIFT on image A (ASIFT-style; strong viewpoint changes, slower)")
     p.add_argument("--max-image-size", type=int, default=1600, help="longest side for feature detection")
     p.add_argument("--max-features", type=int, default=8192, help="features per image")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
@@ -42,7 +44,7 @@ def _matrix(M) -> list[list[float]]:
 
 def homography_report(image_a: str, image_b: str, camera_a=None, camera_b=None, max_error: float = 2.0,
                       max_image_size: int = 1600, max_features: int = 8192, seed: int = 0,
-                      min_inliers: int = 15) -> dict:
+                      min_inliers: int = 15, affine: bool = False) -> dict:
     """The homography of two image files as a JSON-ready dict (see the module docstring).
 
     Args:
@@ -52,6 +54,7 @@ def homography_report(image_a: str, image_b: str, camera_a=None, camera_b=None, 
         max_image_size, max_features: SIFT options.
         seed: random seed.
         min_inliers: fewer inliers than this is an error (a chance fit of a few matches).
+        affine: affine-simulated features on image A (:mod:`photogram.features.asift`).
     Returns:
         A dict with H, H_opencv, counts, errors and (with cameras) the decompositions.
     Raises:
@@ -60,6 +63,7 @@ def homography_report(image_a: str, image_b: str, camera_a=None, camera_b=None, 
     """
     import numpy as np
 
+    from photogram.features.asift import AsiftOptions, extract_asift
     from photogram.features.sift import SiftOptions, extract_sift
     from photogram.geometry.homography import (
         decompose_homography,
@@ -76,8 +80,10 @@ def homography_report(image_a: str, image_b: str, camera_a=None, camera_b=None, 
     img_a, img_b = read_image(image_a), read_image(image_b)
     size_a, size_b = (img_a.shape[1], img_a.shape[0]), (img_b.shape[1], img_b.shape[0])
     options = SiftOptions(max_image_size=max_image_size, max_num_features=max_features)
-    fa, fb = extract_sift(img_a, options), extract_sift(img_b, options)
-    pair = image_homography(fa, fb, max_error, np.random.default_rng(seed), size_a=size_a, size_b=size_b)
+    fb = extract_sift(img_b, options)
+    fa = extract_asift(img_a, AsiftOptions(max_image_size=max_image_size)) if affine else extract_sift(img_a, options)
+    pair = image_homography(fa, fb, max_error, np.random.default_rng(seed), size_a=size_a, size_b=size_b,
+                            affine=affine)
     if pair.H is None:
         raise ValueError(f"{image_a} -> {image_b}: {pair.message} ({len(fa)} and {len(fb)} keypoints, "
                          f"{pair.num_matches} matches)")
@@ -101,7 +107,7 @@ def homography_report(image_a: str, image_b: str, camera_a=None, camera_b=None, 
         "inlier_ratio": pair.num_inliers / max(pair.num_matches, 1),
         "median_transfer_error_px": float(np.median(errors)),
         "condition_number": homography_condition(H, box[0], box[1]),
-        "max_error_px": max_error,
+        "max_error_px": max_error, "features": "affine-simulated SIFT on A" if affine else "SIFT",
     }
     if camera_a is None:
         return report
@@ -182,7 +188,7 @@ def _cmd_homography(args: argparse.Namespace) -> int:
     elif args.camera_b:
         raise ValueError("--camera-b needs --camera (the camera of image A)")
     report = homography_report(args.image_a, args.image_b, camera_a, camera_b, args.max_error,
-                               args.max_image_size, args.max_features, args.seed, args.min_inliers)
+                               args.max_image_size, args.max_features, args.seed, args.min_inliers, args.affine)
     if args.json:
         print(json.dumps(report, indent=2))
     else:

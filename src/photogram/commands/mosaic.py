@@ -35,6 +35,7 @@ def register(commands) -> None:
     p.add_argument("--min-inliers", type=int, default=30, help="inliers a pair needs to link two images")
     p.add_argument("--max-image-size", type=int, default=1600, help="longest side for feature detection")
     p.add_argument("--max-features", type=int, default=8192, help="features per image")
+    p.add_argument("--affine", action="store_true", help="affine-simulated SIFT (strong viewpoint changes, slower)")
     p.add_argument("--scale", type=float, default=1.0, help="mosaic pixels per reference-image pixel (default 1)")
     p.add_argument("--report", default=None, help="also write a JSON report here")
     p.add_argument("--quiet", action="store_true", help="no progress log")
@@ -104,7 +105,7 @@ def _cmd_mosaic(args: argparse.Namespace) -> int:
     options = MosaicOptions(sift=SiftOptions(max_image_size=args.max_image_size, max_num_features=args.max_features),
                             max_error=args.max_error, min_inliers=args.min_inliers, reference=args.reference,
                             global_adjustment=not args.no_adjust, blend=args.blend, bands=args.bands,
-                            scale=args.scale)
+                            scale=args.scale, affine=args.affine)
     result = build_mosaic(images, options)
     _write_image(args.output, result.image)
     names = [p.name for p in paths]
