@@ -37,20 +37,25 @@ def _configs(args: argparse.Namespace):
     import dataclasses
 
     from photogram.features.harris import HarrisOptions
+    from photogram.features.matching import MatchingOptions
     from photogram.features.sift import SiftOptions
     from photogram.pipeline import FeatureConfig, MatchConfig
     from photogram.sfm.incremental import MapperOptions
 
     size, count = getattr(args, "max_image_size", 1600), getattr(args, "max_features", 8192)
-    features = FeatureConfig(sift=SiftOptions(max_image_size=size, max_num_features=count),
+    dsp = getattr(args, "dsp", False)
+    features = FeatureConfig(sift=SiftOptions(max_image_size=size, max_num_features=count, domain_size_pooling=dsp),
                              detector=getattr(args, "features", "sift"),
-                             harris=HarrisOptions(max_image_size=size, max_num_features=count),
+                             harris=HarrisOptions(max_image_size=size, max_num_features=count,
+                                                  domain_size_pooling=dsp),
                              camera_file=getattr(args, "camera", None),
-                             single_camera=not getattr(args, "camera_per_image", False))
+                             single_camera=not getattr(args, "camera_per_image", False),
+                             num_workers=getattr(args, "workers", 0))
     pairs_file = getattr(args, "pairs_file", None)
     matching = MatchConfig(pairs="file" if pairs_file else getattr(args, "pairs", "exhaustive"),
                            sequential_window=getattr(args, "window", 10), pairs_file=pairs_file,
-                           num_workers=getattr(args, "workers", 0), guided=getattr(args, "guided_matching", False))
+                           num_workers=getattr(args, "workers", 0), guided=getattr(args, "guided_matching", False),
+                           matching=MatchingOptions(ratio=getattr(args, "ratio", 0.8)))
     fixed = getattr(args, "fix_intrinsics", False) or (getattr(args, "camera", None) is not None
                                                        and not getattr(args, "refine_intrinsics", False))
     mapper = dataclasses.replace(MapperOptions(), refine_focal=not fixed, refine_extra=not fixed)
@@ -71,8 +76,13 @@ def _print_models(models, mapping, where) -> None:
 def _logging(args: argparse.Namespace) -> None:
     import logging
 
-    if not getattr(args, "quiet", False):
-        logging.basicConfig(level=logging.INFO, format="%(message)s")
+    from photogram.progress import set_progress
+
+    if getattr(args, "quiet", False):
+        set_progress(False)
+        return
+    level = logging.DEBUG if getattr(args, "verbose", False) else logging.INFO
+    logging.basicConfig(level=level, format="%(message)s")
 
 
 def _cmd_reconstruct(args: argparse.Namespace) -> int:
@@ -186,12 +196,22 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--max-features", type=int, default=8192, help="features per image")
         p.add_argument("--features", choices=("sift", "harris"), default="sift",
                        help="detector: SIFT, or Harris corners with SIFT descriptors")
+        p.add_argument("--dsp", action="store_true",
+                       help="domain-size pooled SIFT descriptors (slower; more matches across wide baselines)")
+
+    def verbosity_options(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--quiet", action="store_true", help="no progress bars or log")
+        p.add_argument("--verbose", action="store_true", help="debug log (every image and pair)")
+
+    def workers_option(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--workers", type=int, default=0,
+                       help="feature extraction and matching processes (0: one per core)")
 
     def match_options(p: argparse.ArgumentParser) -> None:
         p.add_argument("--pairs", choices=("exhaustive", "sequential"), default="exhaustive")
         p.add_argument("--window", type=int, default=10, help="sequential matching window")
+        p.add_argument("--ratio", type=float, default=0.8, help="Lowe's ratio test threshold (default 0.8)")
         p.add_argument("--pairs-file", default=None, help="match only these image-name pairs (one pair per line)")
-        p.add_argument("--workers", type=int, default=0, help="matching processes (0: one per core)")
         p.add_argument("--guided-matching", action="store_true",
                        help="re-match unmatched keypoints inside the epipolar band of each verified pair")
 
@@ -203,31 +223,34 @@ def build_parser() -> argparse.ArgumentParser:
                      help="with --given-matches: the classical pipeline and its per-step error table")
     feature_options(rec)
     match_options(rec)
+    workers_option(rec)
     rec.add_argument("--refine-intrinsics", action="store_true", help="refine a known camera in bundle adjustment")
     rec.add_argument("--intrinsics", choices=("auto", "unknown", "exif"), default="auto",
                      help="unknown: projective reconstruction + auto-calibration + self-calibrating BA; exif: EXIF (or "
                           "default) focal prior + self-calibrating BA; auto (default): by what the images carry")
-    rec.add_argument("--quiet", action="store_true", help="no progress log")
+    verbosity_options(rec)
     rec.set_defaults(func=_cmd_reconstruct)
 
     fe = commands.add_parser("features", help="stage 1: detect and describe features into a workspace")
     fe.add_argument("images", help="folder of images")
     fe.add_argument("-o", "--output", required=True, help="workspace folder")
     feature_options(fe)
-    fe.add_argument("--quiet", action="store_true")
+    workers_option(fe)
+    verbosity_options(fe)
     fe.set_defaults(func=_cmd_features)
 
     ma = commands.add_parser("match", help="stage 2: match and verify image pairs of a workspace")
     ma.add_argument("workspace")
     match_options(ma)
-    ma.add_argument("--quiet", action="store_true")
+    workers_option(ma)
+    verbosity_options(ma)
     ma.set_defaults(func=_cmd_match)
 
     mp = commands.add_parser("map", help="stage 3: incremental mapping of a workspace")
     mp.add_argument("workspace")
     mp.add_argument("--images", default=None, help="image folder for point colours (default: the features stage's)")
     mp.add_argument("--fix-intrinsics", action="store_true", help="keep the cameras' intrinsics fixed")
-    mp.add_argument("--quiet", action="store_true")
+    verbosity_options(mp)
     mp.set_defaults(func=_cmd_map)
 
     ev = commands.add_parser("evaluate", help="compare a model with ground-truth cameras")
