@@ -52,7 +52,7 @@ def _configs(args: argparse.Namespace):
                              single_camera=not getattr(args, "camera_per_image", False),
                              num_workers=getattr(args, "workers", 0))
     pairs_file = getattr(args, "pairs_file", None)
-    matching = MatchConfig(pairs="file" if pairs_file else getattr(args, "pairs", "exhaustive"),
+    matching = MatchConfig(pairs="file" if pairs_file else getattr(args, "pairs", None) or "exhaustive",
                            sequential_window=getattr(args, "window", 10), pairs_file=pairs_file,
                            num_workers=getattr(args, "workers", 0), guided=getattr(args, "guided_matching", False),
                            matching=MatchingOptions(ratio=getattr(args, "ratio", 0.8)))
@@ -87,6 +87,7 @@ def _logging(args: argparse.Namespace) -> None:
 
 def _cmd_reconstruct(args: argparse.Namespace) -> int:
     import time
+    from pathlib import Path
 
     if getattr(args, "given_matches", None) or getattr(args, "report_stages", False):
         if not args.given_matches:
@@ -101,8 +102,21 @@ def _cmd_reconstruct(args: argparse.Namespace) -> int:
     from photogram.pipeline import mapping_route, run_features, run_mapping, run_matching
 
     _logging(args)
-    features, matching, mapper = _configs(args)
     timings = {}
+    from photogram.io.video import extract_video_frames, is_video_file
+
+    if is_video_file(args.images):  # frames sampled into the workspace, then matched in sequence
+        start = time.perf_counter()
+        rule = ({"every_seconds": args.frame_every} if args.frame_every else {"every_n": args.frame_step}
+                if args.frame_step else {"min_motion_px": args.frame_motion})
+        frames = extract_video_frames(args.images, Path(args.output) / "images", **rule)
+        how = ", ".join(f"{k} {v}" for k, v in rule.items())
+        print(f"photogram reconstruct: {len(frames)} frames of {args.images} ({how})")
+        args.images = str(Path(args.output) / "images")
+        if args.pairs is None:
+            args.pairs = "sequential"
+        timings["video"] = time.perf_counter() - start
+    features, matching, mapper = _configs(args)
     with Workspace(args.output) as ws:
         start = time.perf_counter()
         report = run_features(ws, args.images, features)
@@ -208,7 +222,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="feature extraction and matching processes (0: one per core)")
 
     def match_options(p: argparse.ArgumentParser) -> None:
-        p.add_argument("--pairs", choices=("exhaustive", "sequential"), default="exhaustive")
+        p.add_argument("--pairs", choices=("exhaustive", "sequential"), default=None,
+                       help="pair pattern (default: exhaustive for a folder, sequential for a video)")
         p.add_argument("--window", type=int, default=10, help="sequential matching window")
         p.add_argument("--ratio", type=float, default=0.8, help="Lowe's ratio test threshold (default 0.8)")
         p.add_argument("--pairs-file", default=None, help="match only these image-name pairs (one pair per line)")
@@ -216,8 +231,14 @@ def build_parser() -> argparse.ArgumentParser:
                        help="re-match unmatched keypoints inside the epipolar band of each verified pair")
 
     rec = commands.add_parser("reconstruct", help="features, matching, verification and incremental mapping")
-    rec.add_argument("images", nargs="?", help="folder of images")
+    rec.add_argument("images", nargs="?",
+                     help="folder of images, or a video file (frames sampled into WORKSPACE/images)")
     rec.add_argument("-o", "--output", required=True, help="workspace folder (created; re-runs resume)")
+    video = rec.add_argument_group("video input (at most one rule; default --frame-motion 30)")
+    video.add_argument("--frame-motion", type=float, default=30.0,
+                       help="keep a frame when the median image motion since the last kept one exceeds this (px)")
+    video.add_argument("--frame-every", type=float, default=None, help="keep one frame every this many seconds")
+    video.add_argument("--frame-step", type=int, default=None, help="keep every n-th frame")
     rec.add_argument("--given-matches", default=None, help="use the matching*.txt files of this folder (course format)")
     rec.add_argument("--report-stages", action="store_true",
                      help="with --given-matches: the classical pipeline and its per-step error table")
