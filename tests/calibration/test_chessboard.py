@@ -114,3 +114,14 @@ def test_circle_grid_detection() -> None:
     det = detect_board(image, board)
     assert det is not None and det.method == "circles"
     np.testing.assert_allclose(det.corners - 0.5, centres, atol=0.2)  # photogram -> OpenCV pixels
+
+
+def test_asymmetric_circle_grid_detection() -> None:
+    board = Board.parse("4x11", 1.0, kind="acircles")
+    image = np.full((600, 800), 255, np.uint8)
+    centres = board.object_points()[:, :2] * 22 + [250, 70]
+    for x, y in centres:
+        cv2.circle(image, (int(x), int(y)), 8, 0, -1, cv2.LINE_AA)
+    det = detect_board(image, board)
+    assert det is not None
+    np.testing.assert_allclose(det.corners - 0.5, centres, atol=0.3)

@@ -30,7 +30,6 @@ refinement), :mod:`photogram.robust.ransac` and :mod:`photogram.ba`.
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -655,7 +654,3 @@ def run_classical(workspace, options: ClassicalOptions | None = None, image_dir=
         workspace.mark_done("classical_mapping", config_hash(asdict(options)), report.final)
     return rec, report
 
-
-def stage_table_rows(report: StageReport, stages: Sequence[str] = STAGES) -> list[list[float | None]]:
-    """The table as rows (registration order) of per-stage errors (None where a stage did not apply)."""
-    return [[report.errors.get(i, {}).get(s) for s in stages] for i in report.registration_order]
