@@ -96,6 +96,16 @@ def test_eight_and_seven_point_noise_free(seed: int) -> None:
     assert E8 is not None and _same_up_to_scale(E8, essential_from_pose(scene.cam2_from_cam1)) < 1e-8
 
 
+def test_eight_point_from_exactly_eight_points() -> None:
+    scene, x1, x2 = _normalised_scene(4, 8)
+    K = scene.camera1.calibration_matrix()
+    F8 = fundamental_8point(scene.points1, scene.points2)
+    assert F8 is not None
+    assert _same_up_to_scale(F8, fundamental_from_essential(essential_from_pose(scene.cam2_from_cam1), K, K)) < 1e-7
+    E8 = essential_8point(x1, x2)
+    assert E8 is not None and _same_up_to_scale(E8, essential_from_pose(scene.cam2_from_cam1)) < 1e-7
+
+
 def test_eight_point_not_worse_than_opencv_with_noise() -> None:
     errors_ours, errors_cv = [], []
     for seed in range(10):

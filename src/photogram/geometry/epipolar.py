@@ -181,10 +181,11 @@ def fundamental_8point(x1: np.ndarray, x2: np.ndarray) -> np.ndarray | None:
     n1, T1 = hartley_normalization(a)
     n2, T2 = hartley_normalization(b)
     A = _epipolar_design(n1, n2)
-    _, S, Vt = np.linalg.svd(A, full_matrices=False)
-    if S.size < 9 or S[7] < 1e-10 * S[0]:
+    # full V for exactly 8 rows: the null vector is then the 9th right singular vector
+    _, S, Vt = np.linalg.svd(A, full_matrices=A.shape[0] < 9)
+    if S[7] < 1e-10 * S[0]:  # rank below 8: the solution is not unique
         return None
-    Fn = enforce_rank2(Vt[-1].reshape(3, 3))
+    Fn = enforce_rank2(Vt[8].reshape(3, 3))
     F = T2.T @ Fn @ T1
     norm = np.linalg.norm(F)
     return F / norm if norm > 0 else None
