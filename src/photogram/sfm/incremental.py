@@ -203,7 +203,9 @@ def _initial_pair_candidates(geometries: dict[tuple[int, int], TwoViewGeometry],
     seen = set()
     while angle >= options.init_min_tri_angle_floor_deg:
         good = [(pair, g) for pair, g in usable if np.degrees(g.tri_angle) >= angle and pair not in seen]
-        for pair, _ in sorted(good, key=lambda item: -item[1].num_inliers):
+        # calibrated pairs first: a scene with general motion initialises from E as before
+        for pair, _ in sorted(good, key=lambda item: (item[1].config != TwoViewConfiguration.CALIBRATED,
+                                                      -item[1].num_inliers)):
             seen.add(pair)
             yield pair
         angle /= 2.0
