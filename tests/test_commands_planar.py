@@ -125,3 +125,16 @@ def test_orthophoto_command_and_plane_model(wall, tmp_path, capsys):
     z = np.array([p.xyz[2] for p in moved.points3d.values()])
     assert np.max(np.abs(z)) < 1e-6
     assert all(moved.images[i].cam_from_world.projection_center()[2] > 0 for i in moved.registered_image_ids())
+
+
+def test_registered_in_the_cli(wall, tmp_path, capsys):
+    from photogram.cli import COMMAND_MODULES, main
+
+    assert {"homography", "mosaic"} <= set(COMMAND_MODULES)
+    folder, _, _ = wall
+    assert main(["homography", str(folder / "view_0.png"), str(folder / "view_1.png"), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["num_inliers"] > 100
+    blank = tmp_path / "blank.png"
+    cv2.imwrite(str(blank), np.zeros((360, 480), np.uint8))
+    assert main(["homography", str(folder / "view_0.png"), str(blank)]) == 1
+    assert "photogram homography: error:" in capsys.readouterr().err
