@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
+from numba import njit
 
 from photogram._threads import blas_threads
 from photogram.ba.schur import back_substitute, model_cost_decrease, point_observation_lists, reduced_camera_system
@@ -156,29 +157,65 @@ def _layout(problem: ProjectiveBundleProblem, P: np.ndarray) -> _Layout:
     return _Layout(basis, table, count, obs_of_camera)
 
 
+@njit(cache=True)
+def _jacobian_kernel(P: np.ndarray, X: np.ndarray, image_index: np.ndarray, point_index: np.ndarray,
+                     observations: np.ndarray, error_scale: np.ndarray, camera_basis: np.ndarray,
+                     camera_free: np.ndarray, point_basis: np.ndarray, r: np.ndarray, valid: np.ndarray,
+                     J_cam: np.ndarray, J_pt: np.ndarray) -> None:
+    """Per observation m: y = P X, r = s (π(y) − x), J_cam = (dr/dy ⊗ Xᵀ) B_cam, J_pt = dr/dy P B_X."""
+    L = camera_basis.shape[2]
+    dvec = np.empty((2, 12))
+    for m in range(image_index.shape[0]):
+        v, j = image_index[m], point_index[m]
+        y0 = P[v, 0, 0] * X[j, 0] + P[v, 0, 1] * X[j, 1] + P[v, 0, 2] * X[j, 2] + P[v, 0, 3] * X[j, 3]
+        y1 = P[v, 1, 0] * X[j, 0] + P[v, 1, 1] * X[j, 1] + P[v, 1, 2] * X[j, 2] + P[v, 1, 3] * X[j, 3]
+        y2 = P[v, 2, 0] * X[j, 0] + P[v, 2, 1] * X[j, 1] + P[v, 2, 2] * X[j, 2] + P[v, 2, 3] * X[j, 3]
+        if not abs(y2) > _AT_INFINITY * np.sqrt(y0 * y0 + y1 * y1 + y2 * y2):
+            valid[m] = False
+            r[m, 0] = r[m, 1] = 0.0
+            J_cam[m] = 0.0
+            J_pt[m] = 0.0
+            continue
+        valid[m] = True
+        s = error_scale[v]
+        inv = 1.0 / y2
+        r[m, 0] = s * (y0 * inv - observations[m, 0])
+        r[m, 1] = s * (y1 * inv - observations[m, 1])
+        # dr/dy = s [[1/y2, 0, -y0/y2²], [0, 1/y2, -y1/y2²]]
+        a00, a02 = s * inv, -s * y0 * inv * inv
+        a11, a12 = s * inv, -s * y1 * inv * inv
+        for c in range(4):
+            dvec[0, c], dvec[0, 4 + c], dvec[0, 8 + c] = a00 * X[j, c], 0.0, a02 * X[j, c]
+            dvec[1, c], dvec[1, 4 + c], dvec[1, 8 + c] = 0.0, a11 * X[j, c], a12 * X[j, c]
+        if camera_free[v]:
+            for l in range(L):
+                acc0, acc1 = 0.0, 0.0
+                for k in range(12):
+                    b = camera_basis[v, k, l]
+                    acc0 += dvec[0, k] * b
+                    acc1 += dvec[1, k] * b
+                J_cam[m, 0, l], J_cam[m, 1, l] = acc0, acc1
+        else:
+            J_cam[m] = 0.0
+        for l in range(3):
+            acc0, acc1 = 0.0, 0.0
+            for c in range(4):
+                q = point_basis[j, c, l]
+                acc0 += (a00 * P[v, 0, c] + a02 * P[v, 2, c]) * q
+                acc1 += (a11 * P[v, 1, c] + a12 * P[v, 2, c]) * q
+            J_pt[m, 0, l], J_pt[m, 1, l] = acc0, acc1
+
+
 def _linearize(problem: ProjectiveBundleProblem, layout: _Layout, P: np.ndarray, X: np.ndarray):
     """Residuals (M, 2), validity (M,), camera Jacobians (M, 2, 11), point Jacobians (M, 2, 3) and
     the point tangent bases (N, 4, 3)."""
-    img, pt = problem.image_index, problem.point_index
-    Pm, Xm = P[img], X[pt]
-    y = np.einsum("mij,mj->mi", Pm, Xm)
-    w = y[:, 2]
-    valid = np.abs(w) > _AT_INFINITY * np.linalg.norm(y, axis=1)
-    inv = np.where(valid, 1.0 / np.where(valid, w, 1.0), 0.0)
-    s = problem.error_scale[img]
-    r = s[:, None] * (y[:, :2] * inv[:, None] - problem.observations)
-    r[~valid] = 0.0
-    A = np.zeros((len(img), 2, 3))
-    A[:, 0, 0] = A[:, 1, 1] = s * inv
-    A[:, 0, 2] = -s * y[:, 0] * inv * inv
-    A[:, 1, 2] = -s * y[:, 1] * inv * inv
-    J_vec = np.einsum("mar,mc->marc", A, Xm).reshape(len(img), 2, 12)
-    J_cam = np.zeros((len(img), 2, _CAMERA_DOF))
-    for v, obs in enumerate(layout.obs_of_camera):
-        if len(obs) and layout.camera_table[v, 0] >= 0:
-            J_cam[obs] = J_vec[obs] @ layout.camera_basis[v]
-    point_basis = _householder_basis(X)
-    J_pt = np.einsum("mar,mrc,mcl->mal", A, Pm, point_basis[pt])
+    M = len(problem.observations)
+    r, valid = np.empty((M, 2)), np.empty(M, dtype=np.bool_)
+    J_cam, J_pt = np.empty((M, 2, _CAMERA_DOF)), np.empty((M, 2, 3))
+    point_basis = np.ascontiguousarray(_householder_basis(X))
+    _jacobian_kernel(np.ascontiguousarray(P), np.ascontiguousarray(X), problem.image_index, problem.point_index,
+                     problem.observations, problem.error_scale, layout.camera_basis, layout.camera_table[:, 0] >= 0,
+                     point_basis, r, valid, J_cam, J_pt)
     return r, valid, J_cam, J_pt, point_basis
 
 

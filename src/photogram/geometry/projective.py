@@ -340,9 +340,15 @@ class ResectionEstimator:
         with np.errstate(invalid="ignore"):
             return self.error_scale * np.linalg.norm(proj - self.x, axis=1)
 
+    #: local optimisation refits on at most this many inliers (evenly spaced): it only ranks models,
+    #: the final nonlinear refinement uses them all
+    max_refit = 256
+
     def refine(self, model: np.ndarray, inliers: np.ndarray) -> np.ndarray | None:
         if len(inliers) < 6:
             return None
+        if len(inliers) > self.max_refit:
+            inliers = inliers[np.linspace(0, len(inliers) - 1, self.max_refit).astype(np.int64)]
         return self._denormalise(_dlt_camera(self.xn[inliers], self.Xn[inliers]))
 
 
