@@ -69,6 +69,7 @@ def test_noise_free_upgrade_recovers_k_exactly(V: int, shared: bool) -> None:
     assert np.allclose(Q / np.linalg.norm(Q), result.Q)
     up = upgrade_to_metric(P, X, result.H, result.calibration_matrices)
     assert up.in_front.all()
+    assert np.abs(up.decomposed - K_true).max() < 1e-6 * K_true[:, 0, 0].min()  # each P_i H by RQ: K_i itself
     centers = np.stack([p.projection_center() for p in up.cams_from_world])
     truth = np.stack([p.projection_center() for p in scene.cams_from_world])
     sim = umeyama(centers, truth)

@@ -44,7 +44,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from photogram.geometry.projective import image_normalization, normalize_cameras, pose_from_projection
+from photogram.geometry.projective import (
+    decompose_projection,
+    image_normalization,
+    normalize_cameras,
+    pose_from_projection,
+)
 from photogram.geometry.rigid import Rigid3
 from photogram.optim.dense_lm import LMOptions, levenberg_marquardt
 from photogram.robust.ransac import RansacOptions, ransac
@@ -580,12 +585,15 @@ class MetricUpgrade:
         in_front: (N,) bool, the point has positive depth in every view of ``observations``
             (all views when none were given).
         fraction_in_front: share of the finite points in front.
+        decomposed: (V, 3, 3) the K of each metric camera Pᵢ H by its own RQ decomposition (skew
+            and aspect ratio free): how well the upgraded cameras meet the assumptions.
     """
 
     cams_from_world: list[Rigid3]
     points: np.ndarray
     in_front: np.ndarray
     fraction_in_front: float
+    decomposed: np.ndarray
 
 
 def upgrade_to_metric(cameras: np.ndarray, points: np.ndarray, H: np.ndarray, calibration_matrices: np.ndarray,
@@ -624,7 +632,9 @@ def upgrade_to_metric(cameras: np.ndarray, points: np.ndarray, H: np.ndarray, ca
     np.logical_or.at(bad, point_index, ~(d > 0))
     in_front = finite & ~bad
     poses = [pose_from_projection(P[i], calibration_matrices[i]) for i in range(V)]
-    return MetricUpgrade(poses, Xe, in_front, float(np.count_nonzero(in_front) / max(np.count_nonzero(finite), 1)))
+    decomposed = np.stack([decompose_projection(P[i])[0] for i in range(V)])
+    return MetricUpgrade(poses, Xe, in_front, float(np.count_nonzero(in_front) / max(np.count_nonzero(finite), 1)),
+                         decomposed)
 
 
 def critical_motion_warnings(cams_from_world: list[Rigid3], points: np.ndarray | None = None,

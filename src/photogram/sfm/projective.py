@@ -179,6 +179,10 @@ class UncalibratedReport(MappingReport):
             out.append(f"auto-calibration: {a.get('inlier_views')}/{a.get('views')} views consistent, principal "
                        f"point {'estimated' if a.get('principal_point_free') else 'at the image centre'}, "
                        f"algebraic RMS {a.get('algebraic_rms', float('nan')):.2g}")
+            if "max_skew" in a:
+                out.append(f"  upgraded cameras by RQ: |skew|/f ≤ {a['max_skew']:.2g}, |aspect − 1| ≤ "
+                           f"{a['max_aspect_deviation']:.2g}, {100 * a['fraction_in_front']:.1f} % of the points in "
+                           "front")
             out.extend(f"  note: {n}" for n in a.get("notes", []))
         for camera_id, k in sorted(self.intrinsics.items()):
             up = k.get("upgrade")
@@ -585,6 +589,11 @@ def _projective_route(cameras, images, geometries, options: UncalibratedOptions,
         raise UncalibratedReconstructionError(
             f"after the metric upgrade only {100 * upgrade.fraction_in_front:.0f} % of the points are in front of "
             "their cameras")
+    Kd = upgrade.decomposed  # each upgraded camera's own K (RQ): zero skew and unit aspect ratio are the test
+    report.autocalibration.update(
+        max_skew=float(np.max(np.abs(Kd[:, 0, 1]) / Kd[:, 0, 0])),
+        max_aspect_deviation=float(np.max(np.abs(Kd[:, 1, 1] / Kd[:, 0, 0] - 1.0))),
+        fraction_in_front=upgrade.fraction_in_front)
     varying = len(set(group_key)) > 1
     found = critical_motion_warnings(upgrade.cams_from_world, upgrade.points[upgrade.in_front], varying)
     for text in found:
