@@ -103,7 +103,8 @@ class UncalibratedOptions:
         small_model_images: see ``global_ba_growth``.
         intrinsics: "camera": images of one camera id share their intrinsics; "image": each image has
             its own (varying focal length).
-        camera_model: model of the metric cameras (COLMAP name; distortion starts at 0).
+        camera_model: model of the metric cameras (COLMAP name; distortion starts at 0); None: the
+            model of each input camera (the features stage's ``camera_model``).
         autocalibration: options of the metric upgrade.
         metric: options of the metric stage (self-calibrating BA groups, filtering, registration of
             left-over images); also the options of the fallback.
@@ -124,7 +125,7 @@ class UncalibratedOptions:
     global_ba_growth: float = 0.1
     small_model_images: int = 30
     intrinsics: str = "camera"
-    camera_model: str = "SIMPLE_RADIAL"
+    camera_model: str | None = None
     autocalibration: AutoCalibrationOptions = field(default_factory=AutoCalibrationOptions)
     metric: MapperOptions = field(default_factory=MapperOptions)
     fallback: bool = True
@@ -132,7 +133,8 @@ class UncalibratedOptions:
     def __post_init__(self) -> None:
         if self.intrinsics not in ("camera", "image"):
             raise ValueError(f"UncalibratedOptions.intrinsics must be 'camera' or 'image', got {self.intrinsics!r}")
-        camera_model(self.camera_model)  # raises on an unknown model
+        if self.camera_model is not None:
+            camera_model(self.camera_model)  # raises on an unknown model
 
 
 @dataclass
@@ -611,11 +613,11 @@ def _projective_route(cameras, images, geometries, options: UncalibratedOptions,
         report.intrinsics[key] = {"upgrade": [float(v) for v in calib.calibration_matrices[k][[0, 1, 0, 1],
                                                                                                [0, 1, 2, 2]]]}
     median_K = np.median(np.stack(list(group_K.values())), axis=0)
-    cls = camera_model(options.camera_model)
     metric_cameras = {}
     for image_id in images:
         key = key_of(image_id)
         if key not in metric_cameras:
+            cls = camera_model(options.camera_model or cameras[images[image_id].camera_id].model)
             K = group_K.get(key, median_K)
             f = 0.5 * (K[0, 0] + K[1, 1])
             metric_cameras[key] = Camera(cls.name, *sizes[image_id], cls.params_from_intrinsics(f, f, K[0, 2], K[1, 2]))
