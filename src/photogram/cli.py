@@ -7,7 +7,7 @@ import importlib
 import sys
 
 # modules of photogram.commands, each with register(commands); one line per command family
-COMMAND_MODULES: tuple[str, ...] = ("calibrate", "undistort", "homography", "mosaic")
+COMMAND_MODULES: tuple[str, ...] = ("calibrate", "undistort", "homography", "mosaic", "report")
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -73,16 +73,42 @@ def _print_models(models, mapping, where) -> None:
         print(f"  unregistered image {image_id}: {reason}")
 
 
-def _logging(args: argparse.Namespace) -> None:
+def _logging(args: argparse.Namespace, workspace: str | None = None) -> None:
+    """Terminal log (INFO, DEBUG with --verbose, none with --quiet) and, for a workspace, every message at
+    DEBUG level appended to ``WORKSPACE/logs/photogram.log``."""
     import logging
+    from pathlib import Path
 
     from photogram.progress import set_progress
 
+    root = logging.getLogger()
+    root.setLevel(logging.DEBUG)
+    for old in [h for h in root.handlers if h.name in ("photogram-console", "photogram-file")]:
+        root.removeHandler(old)  # main() may run several times in one process (tests)
+        old.close()
     if getattr(args, "quiet", False):
         set_progress(False)
-        return
-    level = logging.DEBUG if getattr(args, "verbose", False) else logging.INFO
-    logging.basicConfig(level=level, format="%(message)s")
+    else:
+        console = logging.StreamHandler()
+        console.name = "photogram-console"
+        console.setLevel(logging.DEBUG if getattr(args, "verbose", False) else logging.INFO)
+        console.setFormatter(logging.Formatter("%(message)s"))
+        root.addHandler(console)
+    if workspace is not None:
+        logs = Path(workspace) / "logs"
+        try:
+            logs.mkdir(parents=True, exist_ok=True)
+            handler = logging.FileHandler(logs / "photogram.log", encoding="utf-8")
+        except OSError as err:  # a read-only workspace still runs, without its log file
+            print(f"photogram: warning: no log file in {logs}: {err}", file=sys.stderr)
+            return
+        handler.name = "photogram-file"
+        handler.setLevel(logging.DEBUG)
+        handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+        root.addHandler(handler)
+        logging.getLogger("photogram").info("photogram %s", " ".join(sys.argv[1:]) or args.command)
+    for noisy in ("numba", "matplotlib", "PIL"):
+        logging.getLogger(noisy).setLevel(logging.WARNING)
 
 
 def _cmd_reconstruct(args: argparse.Namespace) -> int:
@@ -101,7 +127,7 @@ def _cmd_reconstruct(args: argparse.Namespace) -> int:
     from photogram.io.workspace import Workspace
     from photogram.pipeline import mapping_route, run_features, run_mapping, run_matching
 
-    _logging(args)
+    _logging(args, args.output)
     timings = {}
     from photogram.io.video import extract_video_frames, is_video_file
 
@@ -141,7 +167,7 @@ def _cmd_features(args: argparse.Namespace) -> int:
     from photogram.io.workspace import Workspace
     from photogram.pipeline import run_features
 
-    _logging(args)
+    _logging(args, args.output)
     with Workspace(args.output) as ws:
         report = run_features(ws, args.images, _configs(args)[0])
     print(f"photogram features: {report.processed} images processed, {report.skipped} already done, "
@@ -155,7 +181,7 @@ def _cmd_match(args: argparse.Namespace) -> int:
     from photogram.io.workspace import Workspace
     from photogram.pipeline import run_matching
 
-    _logging(args)
+    _logging(args, args.workspace)
     with Workspace(args.workspace) as ws:
         report = run_matching(ws, _configs(args)[1])
     print(f"photogram match: {report.processed} pairs matched and verified, {report.skipped} already done, "
@@ -167,7 +193,7 @@ def _cmd_map(args: argparse.Namespace) -> int:
     from photogram.io.workspace import Workspace
     from photogram.pipeline import run_mapping
 
-    _logging(args)
+    _logging(args, args.workspace)
     with Workspace(args.workspace) as ws:
         models, mapping = run_mapping(ws, _configs(args)[2], image_dir=args.images)
     _print_models(models, mapping, args.workspace)

@@ -12,6 +12,7 @@ import itertools
 import logging
 import multiprocessing
 import os
+import shutil
 import time
 import warnings
 from collections.abc import Iterable
@@ -119,6 +120,15 @@ def _camera_for(path: Path, image: np.ndarray, config: FeatureConfig) -> tuple[C
     focal = focal if focal is not None else default_focal_px(width, height)
     cls = camera_model(config.camera_model)
     return Camera(cls.name, width, height, cls.default_params(width, height, focal)), prior
+
+
+def peak_rss_mb() -> float:
+    """Peak resident memory so far (MB) of this process or of its largest finished worker process."""
+    import resource
+
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return max(own, children) / 1024.0  # Linux reports kilobytes
 
 
 _FEATURE_TABLES = ("two_view_geometries", "matches", "descriptors", "keypoints", "pose_priors", "frame_data",
@@ -248,7 +258,7 @@ def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureCon
                 report.skipped, len(report.failed), report.seconds)
     workspace.mark_done("features", digest, {"images": report.processed + report.skipped,
                                              "image_dir": str(Path(image_dir).resolve()),
-                                             "seconds": report.seconds})
+                                             "seconds": report.seconds, "peak_rss_mb": peak_rss_mb()})
     return report
 
 
@@ -374,7 +384,8 @@ def run_matching(workspace: Workspace, config: MatchConfig | None = None) -> Sta
     report.seconds = time.perf_counter() - start
     logger.info("matching: %d pairs matched and verified, %d already done, %.1f s", report.processed,
                 report.skipped, report.seconds)
-    workspace.mark_done("matching", digest, {"pairs": report.processed + report.skipped, "seconds": report.seconds})
+    workspace.mark_done("matching", digest, {"pairs": report.processed + report.skipped, "seconds": report.seconds,
+                                             "peak_rss_mb": peak_rss_mb()})
     return report
 
 
@@ -415,11 +426,19 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
             points = np.array([p.xyz for p in rec.points3d.values()]).reshape(-1, 3)
             colors = np.array([p.color for p in rec.points3d.values()], dtype=np.uint8).reshape(-1, 3)
             write_ply(folder / "points3D.ply", points, colors)
-        stage_seconds = {name: ((workspace.stage_record(name) or {}).get("info") or {}).get("seconds")
-                         for name in ("features", "matching")}
+        for stale in workspace.model_indices():  # models of an earlier run beyond this run's count
+            if stale >= len(models):
+                shutil.rmtree(workspace.sparse_dir(stale, create=False), ignore_errors=True)
+        infos = {name: (workspace.stage_record(name) or {}).get("info") or {} for name in ("features", "matching")}
+        stage_seconds = {name: info.get("seconds") for name, info in infos.items()}
         stage_seconds["mapping"] = time.perf_counter() - start
+        stage_memory = {name: info.get("peak_rss_mb") for name, info in infos.items()}
+        stage_memory["mapping"] = peak_rss_mb()
+        order = getattr(report, "registration_order", {})
         atomic_write_json(workspace.root / "reports" / "mapping.json", {
             "seconds": stage_seconds,
+            "peak_rss_mb": stage_memory,
+            "registration_order": {str(k): [images[i].name for i in ids] for k, ids in order.items()},
             "models": [{"images": len(m.registered_image_ids()), "points": len(m.points3d),
                         "mean_track_length": m.mean_track_length(),
                         "mean_reprojection_error_px": m.mean_reprojection_error()} for m in models],

@@ -85,6 +85,7 @@ class MappingReport:
 
     registered: dict[int, int] = field(default_factory=dict)  # image id -> model index
     unregistered_reasons: dict[int, str] = field(default_factory=dict)
+    registration_order: dict[int, list[int]] = field(default_factory=dict)  # model index -> image ids in order
 
 
 class _Model:
@@ -99,6 +100,7 @@ class _Model:
         self.tracks = tracks
         self.index_of = {int(i): k for k, i in enumerate(tracks.image_ids)}
         self.track_point = np.full(tracks.num_tracks, INVALID_POINT3D_ID, dtype=np.int64)
+        self.order: list[int] = []  # image ids in the order they were registered
 
     # -- helpers -------------------------------------------------------------------------------
     def image_tracks(self, image_id: int) -> np.ndarray:
@@ -140,6 +142,7 @@ def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
                           {pair: g.inlier_matches for pair, g in geometries.items() if g.num_inliers})
     report = MappingReport()
     models: list[Reconstruction] = []
+    orders: list[list[int]] = []
     available = set(int(i) for i in image_ids)
     tried_pairs: set[tuple[int, int]] = set()
     while True:
@@ -156,13 +159,16 @@ def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
         registered = model.rec.registered_image_ids()
         if len(registered) >= options.min_model_images:
             models.append(model.rec)
+            orders.append(model.order)
             available -= set(registered)
         else:
             break
-    models.sort(key=lambda r: -len(r.registered_image_ids()))
+    by_size = sorted(range(len(models)), key=lambda k: -len(models[k].registered_image_ids()))
+    models, orders = [models[k] for k in by_size], [orders[k] for k in by_size]
     for k, rec in enumerate(models):
         for image_id in rec.registered_image_ids():
             report.registered[image_id] = k
+        report.registration_order[k] = [i for i in orders[k] if rec.images[i].registered]
     connected = {i for pair, g in geometries.items() if g.num_inliers for i in pair}
     for image_id in map(int, image_ids):
         if image_id in report.registered:
@@ -220,6 +226,7 @@ def _initialize(cameras, images, tracks: Tracks, pair: tuple[int, int], geometry
     id1, id2 = pair
     model.rec.images[id1].cam_from_world = Rigid3()
     model.rec.images[id2].cam_from_world = geometry.cam2_from_cam1
+    model.order += [id1, id2]
     t1 = model.image_tracks(id1)
     t2 = model.image_tracks(id2)
     m = geometry.inlier_matches
@@ -293,6 +300,7 @@ def _register(model: _Model, image_id: int, options: MapperOptions, rng: np.rand
                     result.num_inliers, len(keypoints))
         return False
     image.cam_from_world = result.cam_from_world
+    model.order.append(image_id)
     # link the inlier keypoints to their points (extends the tracks into this image)
     for kp in keypoints[result.inlier_mask]:
         pid = int(pids[kp])

@@ -1,0 +1,42 @@
+"""report.html in headless Chromium: no console errors, the viewer draws points, the plots are there."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from photogram.report import write_report
+from tests.report.browser import canvas_foreground_fraction, chromium_driver, console_errors
+
+pytestmark = pytest.mark.slow
+
+
+def check_report_in_browser(report, screenshot) -> dict:
+    """Open ``report`` in headless Chromium; assert the page works; return what was measured."""
+    driver = chromium_driver()
+    try:
+        start = time.perf_counter()
+        driver.get(report.resolve().as_uri())
+        ready = driver.execute_script("return !!(window.photogramViewer && window.photogramViewer.ready)")
+        seconds = time.perf_counter() - start
+        errors = console_errors(driver)
+        assert not errors, errors
+        assert ready, "the viewer did not start"
+        foreground = canvas_foreground_fraction(driver, screenshot)
+        assert foreground > 0.003, f"the viewer's canvas is empty ({foreground:.4f} of its pixels drawn)"
+        plots = driver.execute_script("return document.querySelectorAll('.plot svg').length")
+        assert plots >= 5
+        driver.execute_script("window.photogramViewer.showCamera(0)")
+        shown = driver.execute_script("return document.querySelector('.pg-info img') !== null")
+        return {"seconds": seconds, "foreground": foreground, "plots": plots, "thumbnail_shown": shown,
+                "points": driver.execute_script("return window.photogramViewer.points")}
+    finally:
+        driver.quit()
+
+
+def test_room_report_in_chromium(room_workspace, tmp_path) -> None:
+    report = write_report(room_workspace, tmp_path / "report.html")
+    measured = check_report_in_browser(report, tmp_path / "viewer.png")
+    print(measured)
+    assert measured["thumbnail_shown"]
