@@ -14,7 +14,15 @@ $(BIN)/.installed: pyproject.toml
 demo: $(BIN)/.installed  ## install, then run the embedded synthetic two-view demo
 	$(BIN)/photogram demo
 
-test: $(BIN)/.installed  ## install, then lint and run the whole test suite (slow real-data tests included)
+# headless Chromium for the report tests (Debian's packages); without it those tests skip and say why
+$(VENV)/.browser: | $(BIN)/.installed
+	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || \
+	  apt-get install -y -q chromium chromium-driver >/dev/null 2>&1 || \
+	  (apt-get update -q >/dev/null 2>&1 && apt-get install -y -q chromium chromium-driver >/dev/null 2>&1) || \
+	  echo "note: could not install chromium + chromium-driver; the report's browser tests will skip"
+	@touch $@
+
+test: $(BIN)/.installed $(VENV)/.browser  ## install, then lint and run the whole test suite (slow real-data tests included)
 	$(BIN)/ruff check --output-format concise .
 	$(BIN)/python -m pytest -q
 
