@@ -62,15 +62,19 @@ def _configs(args: argparse.Namespace):
     return features, matching, mapper
 
 
-def _print_models(models, mapping, where) -> None:
+def _print_models(models, mapping, where, names: dict[int, str] | None = None) -> None:
+    """The final summary table: one row per model, then the unregistered images with the reason."""
     total = len(mapping.registered) + len(mapping.unregistered_reasons)
     print(f"\nphotogram: {len(models)} model(s) in {where}/sparse")
+    if models:
+        print(f"  {'model':>5} {'images':>9} {'points':>8} {'observations':>12} {'track length':>12} "
+              f"{'reproj. error (px)':>18}")
     for k, rec in enumerate(models):
-        print(f"  model {k}: {len(rec.registered_image_ids())}/{total} images, {len(rec.points3d)} points, "
-              f"mean track length {rec.mean_track_length():.2f}, mean reprojection error "
-              f"{rec.mean_reprojection_error():.3f} px")
+        print(f"  {k:>5} {len(rec.registered_image_ids()):>4}/{total:<4} {len(rec.points3d):>8} "
+              f"{rec.num_observations:>12} {rec.mean_track_length():>12.2f} {rec.mean_reprojection_error():>18.3f}")
+    names = names or {}
     for image_id, reason in sorted(mapping.unregistered_reasons.items()):
-        print(f"  unregistered image {image_id}: {reason}")
+        print(f"  unregistered image {names.get(image_id, image_id)}: {reason}")
 
 
 def _logging(args: argparse.Namespace, workspace: str | None = None) -> None:
@@ -154,7 +158,15 @@ def _cmd_reconstruct(args: argparse.Namespace) -> int:
         _, route_mapper = mapping_route(ws, args.intrinsics, args.camera)
         models, mapping = run_mapping(ws, mapper, image_dir=args.images, mapper=route_mapper)
         timings["mapping"] = time.perf_counter() - start
-    _print_models(models, mapping, args.output)
+        names = {i: r.name for i, r in ws.db.images().items()}
+    if not args.no_report:
+        from photogram.report import write_report
+
+        try:
+            print(f"photogram reconstruct: report {write_report(args.output, image_dir=args.images)}")
+        except (OSError, ValueError) as err:  # the model is written; a failed report loses nothing
+            print(f"photogram reconstruct: warning: no report: {err}", file=sys.stderr)
+    _print_models(models, mapping, args.output, names)
     for line in getattr(mapping, "lines", list)():  # the uncalibrated route's stages and recovered K
         print("  " + line)
     for name, reason in sorted(report.failed.items()):
@@ -196,7 +208,8 @@ def _cmd_map(args: argparse.Namespace) -> int:
     _logging(args, args.workspace)
     with Workspace(args.workspace) as ws:
         models, mapping = run_mapping(ws, _configs(args)[2], image_dir=args.images)
-    _print_models(models, mapping, args.workspace)
+        names = {i: r.name for i, r in ws.db.images().items()}
+    _print_models(models, mapping, args.workspace, names)
     return 0 if models else 1
 
 
@@ -204,12 +217,24 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from photogram.evaluation import evaluate, read_ground_truth
+    from photogram.io.atomic import atomic_write_text
     from photogram.io.colmap_model import read_model
 
     root = Path(args.workspace)
-    model = root / "sparse" / str(args.model) if (root / "sparse").is_dir() else root
+    in_workspace = (root / "sparse").is_dir()
+    model = root / "sparse" / str(args.model) if in_workspace else root
     result = evaluate(read_model(model), read_ground_truth(args.gt))
     print(result.to_json() if args.json else f"photogram evaluate {model} against {args.gt}\n{result.table()}")
+    if in_workspace and (root / "reports").is_dir():  # the report shows it
+        import json
+
+        doc = {"title": f"Evaluation against {args.gt} (model {args.model})", **json.loads(result.to_json()),
+               "table": result.table().splitlines()}
+        try:
+            atomic_write_text(root / "reports" / "evaluation.json", json.dumps(doc, indent=1))
+        except OSError as err:
+            print(f"photogram evaluate: warning: could not write {root / 'reports' / 'evaluation.json'}: {err}",
+                  file=sys.stderr)
     return 0
 
 
@@ -272,6 +297,7 @@ def build_parser() -> argparse.ArgumentParser:
     match_options(rec)
     workers_option(rec)
     rec.add_argument("--refine-intrinsics", action="store_true", help="refine a known camera in bundle adjustment")
+    rec.add_argument("--no-report", action="store_true", help="do not write WORKSPACE/report.html at the end")
     rec.add_argument("--intrinsics", choices=("auto", "unknown", "exif"), default="auto",
                      help="unknown: projective reconstruction + auto-calibration + self-calibrating BA; exif: EXIF (or "
                           "default) focal prior + self-calibrating BA; auto (default): by what the images carry")
