@@ -91,3 +91,31 @@ def render(patches: list[TexturedPatch], camera: Camera, cam_from_world: Rigid3,
                                    flags=cv2.INTER_NEAREST)
         image[mask > 0] = warped[mask > 0]
     return image
+
+
+def render_depth(patches: list[TexturedPatch], camera: Camera, cam_from_world: Rigid3) -> np.ndarray:
+    """The true depth of :func:`render`'s image: (height, width) float64 z in the camera frame of the
+    surface seen at each pixel centre (COLMAP pixels, the centre of pixel (i, j) at (j + 0.5, i + 0.5)),
+    NaN on the background. Patches are painted far to near with the same coverage masks as
+    :func:`render`, so the depth belongs to the colour drawn there."""
+    depth = np.full((camera.height, camera.width), np.nan)
+    K = camera.calibration_matrix()
+    ys, xs = np.mgrid[0:camera.height, 0:camera.width]
+    rays = np.stack([xs + 0.5, ys + 0.5, np.ones_like(xs, dtype=np.float64)], axis=-1) @ np.linalg.inv(K).T
+    order = sorted(range(len(patches)), key=lambda k: -cam_from_world.apply(patches[k].corners)[:, 2].mean())
+    for k in order:
+        patch = patches[k]
+        p_cam = cam_from_world.apply(patch.corners)
+        if np.any(p_cam[:, 2] <= 0.05):
+            continue
+        pixels = (p_cam @ K.T)[:, :2] / p_cam[:, 2:]
+        h, w = patch.texture.shape[:2]
+        src = np.array([[0, 0], [w, 0], [w, h], [0, h]], dtype=np.float32)
+        H = cv2.getPerspectiveTransform(src - 0.5, (pixels - 0.5).astype(np.float32))
+        mask = cv2.warpPerspective(np.full((h, w), 255, dtype=np.uint8), H, (camera.width, camera.height),
+                                   flags=cv2.INTER_NEAREST) > 0
+        normal = np.cross(p_cam[1] - p_cam[0], p_cam[3] - p_cam[0])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            z = (normal @ p_cam[0]) / (rays[mask] @ normal)
+        depth[mask] = z
+    return depth
