@@ -40,3 +40,23 @@ def test_room_report_in_chromium(room_workspace, tmp_path) -> None:
     measured = check_report_in_browser(report, tmp_path / "viewer.png")
     print(measured)
     assert measured["thumbnail_shown"]
+
+
+def test_fountain_report_in_chromium(tmp_path) -> None:
+    """fountain-P11 reconstructed (at 1000 px for time), evaluated, reported and opened in Chromium."""
+    from photogram.cli import main
+    from photogram.datasets.strecha import shared_data_dir
+
+    scene = shared_data_dir() / "strecha-fountain-P11"
+    if not scene.is_dir():
+        pytest.skip(f"real dataset {scene} not found (set PHOTOGRAM_DATA)")
+    ws = tmp_path / "fountain"
+    assert main(["reconstruct", str(scene / "images"), "-o", str(ws), "--camera",
+                 str(scene / "gt_dense_cameras" / "0000.jpg.camera"), "--max-image-size", "1000", "--quiet"]) == 0
+    assert main(["evaluate", str(ws), "--gt", f"strecha:{scene / 'gt_dense_cameras'}"]) == 0
+    report = write_report(ws)
+    page = report.read_text()
+    assert "Evaluation against strecha" in page and "camera centre RMSE" in page
+    measured = check_report_in_browser(report, tmp_path / "fountain-viewer.png")
+    print(measured)
+    assert measured["points"] > 5000 and measured["thumbnail_shown"]

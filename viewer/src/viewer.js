@@ -149,11 +149,15 @@ function main() {
   const target = bounds.isEmpty() ? new THREE.Vector3() : bounds.getCenter(new THREE.Vector3());
   const meanCam = centres.length ? centres.reduce((a, b) => a.clone().add(b)).divideScalar(centres.length) : null;
   let eye;
+  const radius = 0.5 * (size || 1);
+  const fitDistance = (0.6 * radius) / Math.tan((camera.fov * Math.PI) / 360);
   if (meanCam && meanCam.distanceTo(target) > 1e-9) {
-    eye = meanCam.clone().add(meanCam.clone().sub(target).multiplyScalar(0.6))
-      .add(new THREE.Vector3(...up).multiplyScalar(size * 0.15));
+    // from behind and above the cameras, far enough back that the whole scene fits
+    const away = meanCam.clone().sub(target);
+    const dir = away.clone().add(new THREE.Vector3(...up).multiplyScalar(0.35 * away.length())).normalize();
+    eye = target.clone().add(dir.multiplyScalar(Math.max(1.15 * away.length(), fitDistance)));
   } else {
-    eye = target.clone().add(new THREE.Vector3(0, 0, size || 1));
+    eye = target.clone().add(new THREE.Vector3(0, 0, fitDistance));
   }
   camera.position.copy(eye);
   camera.near = Math.max(size * 1e-4, 1e-6);
