@@ -42,3 +42,31 @@ def progress(iterable: Iterable[T], total: int | None = None, desc: str = "", un
     with tqdm(iterable, total=total, desc=desc, unit=unit, file=sys.stderr, dynamic_ncols=True,
               leave=False) as bar:
         yield from bar
+
+
+class ProgressBar:
+    """A bar updated by hand (``update(n)``, ``set_postfix(...)``) for loops that are not iterables,
+    e.g. images registered by the mapper; a no-op when bars are off."""
+
+    def __init__(self, total: int | None, desc: str = "", unit: str = "it") -> None:
+        self._bar = (tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, dynamic_ncols=True, leave=False)
+                     if progress_enabled() else None)
+
+    def update(self, n: int = 1) -> None:
+        if self._bar is not None:
+            self._bar.update(n)
+
+    def set_postfix(self, **values) -> None:
+        if self._bar is not None:
+            self._bar.set_postfix(values, refresh=False)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+    def __enter__(self) -> ProgressBar:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

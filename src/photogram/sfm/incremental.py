@@ -22,6 +22,7 @@ from photogram.geometry.absolute_pose import estimate_absolute_pose
 from photogram.geometry.rigid import Rigid3
 from photogram.geometry.triangulation import refine_points, triangulate_dlt
 from photogram.geometry.two_view import median_triangulation_angle
+from photogram.progress import ProgressBar
 from photogram.robust.losses import RobustLoss
 from photogram.robust.ransac import RansacOptions
 from photogram.scene.reconstruction import INVALID_POINT3D_ID, Image, Reconstruction
@@ -245,6 +246,13 @@ def _initialize(cameras, images, tracks: Tracks, pair: tuple[int, int], geometry
 
 
 def _grow(model: _Model, available: set[int], options: MapperOptions, rng: np.random.Generator) -> None:
+    with ProgressBar(len(available), desc="mapping", unit="img") as bar:
+        bar.update(len(model.rec.registered_image_ids()))
+        _grow_with(model, available, options, rng, bar)
+
+
+def _grow_with(model: _Model, available: set[int], options: MapperOptions, rng: np.random.Generator,
+               bar: ProgressBar) -> None:
     failed: set[int] = set()
     adjusted_size = len(model.rec.registered_image_ids())
     while True:
@@ -260,6 +268,7 @@ def _grow(model: _Model, available: set[int], options: MapperOptions, rng: np.ra
             failed.add(image_id)
             continue
         failed.clear()  # the model changed: earlier failures may succeed now
+        bar.update()
         track_ids = model.image_tracks(image_id)
         new_tracks = np.unique(track_ids[(track_ids >= 0) & (model.track_point[np.maximum(track_ids, 0)] < 0)])
         _triangulate_tracks(model, new_tracks, options)
