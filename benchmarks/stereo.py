@@ -5,7 +5,7 @@ disparity (``aloeGT.png``, pixels, 0 = unknown). Three matchers see the same ima
 
 * ``photogram``: :func:`photogram.dense.stereo.compute_disparity` with its defaults (SGBM 3-way,
   block 5, P1/P2 = 8/32 · channels · block², uniqueness 5 %, speckle filter, explicit left–right
-  check against the mirrored pair), its disparity range chosen by
+  check against the mirrored pair, SSD-parabola sub-pixel refinement), its disparity range chosen by
   :func:`~photogram.dense.stereo.disparity_range_from_matches` from SIFT matches (timed with it);
 * ``sgbm``: ``cv2.StereoSGBM_create()`` with every parameter at its documented default (minDisparity 0,
   numDisparities 16, blockSize 3, P1 = P2 = 0, no checks) — the figure the issue asks to compare with;

@@ -7,7 +7,7 @@ import importlib
 import sys
 
 # modules of photogram.commands, each with register(commands); one line per command family
-COMMAND_MODULES: tuple[str, ...] = ("calibrate", "undistort", "homography", "mosaic", "report")
+COMMAND_MODULES: tuple[str, ...] = ("calibrate", "undistort", "homography", "mosaic", "report", "dense")
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -159,6 +159,14 @@ def _cmd_reconstruct(args: argparse.Namespace) -> int:
         models, mapping = run_mapping(ws, mapper, image_dir=args.images, mapper=route_mapper)
         timings["mapping"] = time.perf_counter() - start
         names = {i: r.name for i, r in ws.db.images().items()}
+    if getattr(args, "dense", False) and models:  # depth maps, fused points, mesh of model 0
+        from photogram.commands.dense import dense_config, print_dense_report
+        from photogram.dense.pipeline import run_dense
+
+        start = time.perf_counter()
+        dense_report = run_dense(args.output, dense_config(args), 0, args.images)
+        timings["dense"] = time.perf_counter() - start
+        print_dense_report(dense_report, f"{args.output}/dense/0")
     if not args.no_report:
         from photogram.report import write_report
 
@@ -302,6 +310,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="unknown: projective reconstruction + auto-calibration + self-calibrating BA; exif: EXIF (or "
                           "default) focal prior + self-calibrating BA; auto (default): by what the images carry")
     verbosity_options(rec)
+    rec.add_argument("--dense", action="store_true", help="then depth maps, fused points and a mesh (photogram dense)")
+    importlib.import_module("photogram.commands.dense").add_dense_options(rec)
     rec.set_defaults(func=_cmd_reconstruct)
 
     fe = commands.add_parser("features", help="stage 1: detect and describe features into a workspace")

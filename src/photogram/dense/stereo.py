@@ -12,7 +12,7 @@ The chain for one pair of posed images:
 2. :func:`compute_disparity`: semi-global matching (Hirschmüller, "Stereo processing by semiglobal
    matching and mutual information", TPAMI 30(2), 2008; OpenCV ``StereoSGBM``) or block matching
    (``StereoBM``), a left–right consistency check against the disparity of the right view (computed
-   by matching the mirrored pair), and sub-pixel refinement (a parabola through the window SAD at
+   by matching the mirrored pair), and sub-pixel refinement (a parabola through the window SSD at
    d-1, d, d+1, numba kernel).
 3. :func:`depth_from_disparity`: the disparity of the rectified left image becomes the depth map of
    the original first image (every pixel looked up through the rectification, no forward splatting,
@@ -172,9 +172,10 @@ class StereoOptions:
             at most this much (0: off).
         lr_check: run the left–right consistency check (doubles the matching time).
         lr_max_diff: largest |d_left(x) - d_right(x - d_left(x))| kept (pixels).
-        subpixel: refine with a parabola through the window SAD at d-1, d, d+1 (off by default: SGBM's
-            own parabolic sub-pixel step is already there, and on Middlebury Aloe the SAD parabola
-            measured 0.3 points of bad-2.0 worse, JPEG blocks biasing the window costs).
+        subpixel: refine with a parabola through the window SSD at d-1, d, d+1. SGBM's own sub-pixel
+            step locks to the pixel grid (a 7.3 px shift reads 7.06); the SSD parabola reads 7.29, and
+            halves the median depth error of rendered pairs (1.05 % -> 0.64 %). On the JPEG-compressed
+            Middlebury Aloe it costs 0.3 points of bad-2.0 (benchmarks/stereo.py).
         subpixel_radius: half size of that window.
         pre_filter_cap: SGBM's derivative clip (OpenCV default 0 = 15 internally).
     """
@@ -191,7 +192,7 @@ class StereoOptions:
     speckle_range: int = 2
     lr_check: bool = True
     lr_max_diff: float = 1.0
-    subpixel: bool = False
+    subpixel: bool = True
     subpixel_radius: int = 2
     pre_filter_cap: int = 63
 
@@ -303,7 +304,8 @@ def _subpixel_kernel(left, right, disparity, radius):  # pragma: no cover - comp
                         xr = xl - dd
                         if xl < 0 or xl >= w or xr < 0 or xr >= w:
                             continue
-                        c += abs(left[yy, xl] - right[yy, xr])
+                        diff = left[yy, xl] - right[yy, xr]
+                        c += diff * diff
                         n += 1
                 if n == 0:
                     ok = False
@@ -324,7 +326,7 @@ def _subpixel_kernel(left, right, disparity, radius):  # pragma: no cover - comp
 
 
 def refine_subpixel(left: np.ndarray, right: np.ndarray, disparity: np.ndarray, radius: int = 2) -> np.ndarray:
-    """Sub-pixel disparity: a parabola through the mean absolute difference over a (2r+1)² window
+    """Sub-pixel disparity: a parabola through the mean squared difference over a (2r+1)² window
     at the integer disparities d0 - 1, d0, d0 + 1 around each pixel's rounded disparity d0.
 
     Args:

@@ -1,0 +1,112 @@
+"""``photogram dense WORKSPACE`` and ``photogram mesh POINTS.ply``: dense points and surfaces on the CPU.
+
+* ``dense``: model ``sparse/<k>`` of a workspace is undistorted into ``WORKSPACE/dense/<k>/``, then
+  per-image depth maps (plane sweep, several source views, in parallel processes; resumable), fused
+  points (``fused.ply`` + ``fused.ply.vis``) and a mesh (``meshed.ply``, ``meshed.obj``); the report
+  figures go to ``WORKSPACE/reports/dense.json`` and the pictures ``dense_fused.png``, ``dense_mesh.png``.
+* ``mesh``: a mesh of any PLY point cloud with normals (e.g. a ``fused.ply``).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+__all__ = ["add_dense_options", "dense_config", "register"]
+
+
+def add_dense_options(p: argparse.ArgumentParser) -> None:
+    """The options of the dense stage (shared with ``reconstruct --dense``)."""
+    g = p.add_argument_group("dense")
+    g.add_argument("--dense-size", type=int, default=1600, help="longest side of the depth maps (default 1600)")
+    g.add_argument("--dense-neighbours", type=int, default=5, help="source views per depth map (default 5)")
+    g.add_argument("--dense-window", type=int, default=3, help="NCC window half size (default 3: 7x7)")
+    g.add_argument("--min-consistent", type=int, default=2,
+                   help="source views that must agree with a fused pixel (default 2)")
+    g.add_argument("--mesh-method", choices=("auto", "poisson", "sdf"), default="auto",
+                   help="auto: screened Poisson when Open3D is installed (photogram[mesh]), else sdf")
+    g.add_argument("--no-mesh", action="store_true", help="stop after the fused points")
+
+
+def dense_config(args: argparse.Namespace):
+    """The :class:`~photogram.dense.pipeline.DenseConfig` of the command-line options."""
+    from photogram.dense.fusion import FusionOptions
+    from photogram.dense.mesh import MeshOptions
+    from photogram.dense.neighbours import NeighbourOptions
+    from photogram.dense.pipeline import DenseConfig
+    from photogram.dense.planesweep import PlaneSweepOptions
+
+    return DenseConfig(max_image_size=args.dense_size,
+                       neighbours=NeighbourOptions(max_neighbours=args.dense_neighbours),
+                       sweep=PlaneSweepOptions(window_radius=args.dense_window),
+                       fusion=FusionOptions(min_consistent=args.min_consistent),
+                       mesh=MeshOptions(method=args.mesh_method), make_mesh=not args.no_mesh,
+                       num_workers=getattr(args, "workers", 0))
+
+
+def register(commands) -> None:
+    """Add the ``dense`` and ``mesh`` sub-commands to the ``argparse`` sub-parsers ``commands``."""
+    p = commands.add_parser("dense", help="depth maps, fused dense points and a mesh of a reconstructed workspace",
+                            description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("workspace")
+    p.add_argument("--model", type=int, default=0, help="model index (default 0)")
+    p.add_argument("--images", default=None, help="the image folder (default: the one the features stage recorded)")
+    p.add_argument("--workers", type=int, default=0, help="depth-map processes (0: one per core)")
+    add_dense_options(p)
+    p.add_argument("--quiet", action="store_true", help="no progress bars or log")
+    p.add_argument("--verbose", action="store_true", help="debug log")
+    p.set_defaults(func=_cmd_dense)
+
+    m = commands.add_parser("mesh", help="a surface mesh (PLY and OBJ) of an oriented point cloud (PLY with normals)")
+    m.add_argument("points", help="PLY point cloud with nx ny nz (e.g. WORKSPACE/dense/0/fused.ply)")
+    m.add_argument("-o", "--output", default=None,
+                   help="mesh file, .ply or .obj (default: meshed.ply beside the input)")
+    m.add_argument("--method", choices=("auto", "poisson", "sdf"), default="auto",
+                   help="auto: screened Poisson when Open3D is installed (photogram[mesh]), else sdf")
+    m.add_argument("--depth", type=int, default=9, help="Poisson octree depth (default 9)")
+    m.add_argument("--trim", type=float, default=0.05, help="Poisson: drop this lowest density quantile (default 0.05)")
+    m.add_argument("--obj", action="store_true", help="also write the OBJ beside the PLY")
+    m.set_defaults(func=_cmd_mesh)
+
+
+def print_dense_report(report, where) -> None:
+    print(f"photogram dense: {where}")
+    for line in report.lines():
+        print("  " + line)
+    for key, path in sorted(report.files.items()):
+        print(f"  {key}: {path}")
+
+
+def _cmd_dense(args: argparse.Namespace) -> int:
+    from photogram.cli import _logging
+    from photogram.dense.pipeline import run_dense
+
+    _logging(args)
+    report = run_dense(args.workspace, dense_config(args), args.model, args.images)
+    print_dense_report(report, f"{args.workspace}/dense/{args.model}")
+    return 0 if report.num_points else 1
+
+
+def _cmd_mesh(args: argparse.Namespace) -> int:
+    import time
+
+    from photogram.dense.mesh import MeshOptions, mesh_from_points, write_mesh
+    from photogram.io.ply import read_ply
+
+    source = Path(args.points)
+    cloud = read_ply(source)
+    if "normals" not in cloud:
+        raise ValueError(f"{source}: the points have no normals (nx ny nz); meshing needs oriented points")
+    start = time.perf_counter()
+    mesh = mesh_from_points(cloud["points"], cloud["normals"], cloud.get("colors", None)[:, :3]
+                            if "colors" in cloud else None,
+                            MeshOptions(method=args.method, poisson_depth=args.depth, density_quantile=args.trim))
+    out = Path(args.output) if args.output else source.with_name("meshed.ply")
+    write_mesh(out, mesh)
+    written = [str(out)]
+    if args.obj and out.suffix.lower() != ".obj":
+        write_mesh(out.with_suffix(".obj"), mesh)
+        written.append(str(out.with_suffix(".obj")))
+    print(f"photogram mesh ({mesh.method}): {len(cloud['points'])} points -> {len(mesh.vertices)} vertices, "
+          f"{len(mesh.faces)} faces in {time.perf_counter() - start:.1f} s: {', '.join(written)}")
+    return 0 if len(mesh.faces) else 1

@@ -1,0 +1,116 @@
+"""The dense stage end to end on the rendered room (true depth known), resumability, bad input, CLI."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+from photogram.dense.mesh import MeshOptions
+from photogram.dense.pipeline import DenseConfig, dense_reconstruct, run_dense, write_pictures
+from photogram.geometry.rigid import Rigid3
+from photogram.io.ply import read_ply
+from photogram.io.workspace import Workspace
+from photogram.scene.reconstruction import Image, Reconstruction
+
+
+def depth_error_and_completeness(scene, points: np.ndarray, cell: int = 4) -> tuple[float, float]:
+    """(median relative depth error of the points against the true depth of the views they project into,
+    share of the visible surface covered: cells of ``cell`` x ``cell`` pixels with true depth, over all
+    views, that hold a point within 1 % of the true depth)."""
+    errors, covered, total = [], 0, 0
+    cam = scene.camera
+    for iid, pose in scene.poses.items():
+        truth = scene.depths[iid]
+        xc = pose.apply(points)
+        px = cam.img_from_cam(xc)
+        c, r = np.floor(px[:, 0]).astype(int), np.floor(px[:, 1]).astype(int)
+        ok = (xc[:, 2] > 0) & (c >= 0) & (c < cam.width) & (r >= 0) & (r < cam.height)
+        gt = truth[r[ok], c[ok]]
+        rel = np.abs(xc[ok, 2] - gt) / gt
+        visible = rel < 0.05  # points occluded in this view are not its surface
+        errors.append(rel[visible])
+        hit = np.zeros((cam.height // cell, cam.width // cell), dtype=bool)
+        good = rel < 0.01
+        hit[np.minimum(r[ok][good] // cell, hit.shape[0] - 1), np.minimum(c[ok][good] // cell, hit.shape[1] - 1)] = True
+        has_truth = np.isfinite(truth[:hit.shape[0] * cell, :hit.shape[1] * cell]).reshape(
+            hit.shape[0], cell, hit.shape[1], cell).mean(axis=(1, 3)) > 0.5
+        covered += int(np.sum(hit & has_truth))
+        total += int(has_truth.sum())
+    return float(np.median(np.concatenate(errors))), covered / total
+
+
+def test_dense_reconstruct_reaches_the_true_surface(dense_scene, tmp_path) -> None:
+    config = DenseConfig(num_workers=2, mesh=MeshOptions(method="sdf"))
+    report = dense_reconstruct(dense_scene.reconstruction, dense_scene.image_dir, tmp_path / "dense", config)
+    error, completeness = depth_error_and_completeness(dense_scene, report.fused.points)
+    print(f"\n  fused {report.num_points} points: median relative depth error {100 * error:.3f} %, "
+          f"completeness {100 * completeness:.1f} %; " + "; ".join(report.lines()))
+    assert error <= 0.01
+    assert completeness >= 0.80
+    assert report.median_reprojection_px < 1.0
+    assert report.num_faces > 1000 and report.mesh_method == "sdf"
+    for name in ("fused.ply", "fused.ply.vis", "meshed.ply", "meshed.obj"):
+        assert (tmp_path / "dense" / name).is_file()
+    assert all(v == "computed" for v in report.depth_maps.values()) and len(report.depth_maps) == 5
+    pictures = write_pictures(report, dense_scene.reconstruction, tmp_path / "reports")
+    assert set(pictures) == {"fused_png", "mesh_png"}
+    # a second run finds every depth map on disk with the same configuration
+    again = dense_reconstruct(dense_scene.reconstruction, dense_scene.image_dir, tmp_path / "dense",
+                              DenseConfig(num_workers=1, make_mesh=False))
+    assert all(v == "reused" for v in again.depth_maps.values())
+    assert again.num_points == report.num_points
+
+
+def test_image_without_neighbours_gets_a_warning_and_no_depth_map(dense_scene, tmp_path) -> None:
+    from photogram.dense.fusion import FusionOptions
+
+    rec = dense_scene.reconstruction
+    keep = {1, 2, 3}
+    sub = Reconstruction(dict(rec.cameras), {i: im for i, im in rec.images.items() if i in keep}, {})
+    for pid, p in rec.points3d.items():
+        sel = np.isin(p.image_ids, list(keep))
+        if sel.sum() >= 2:
+            sub.points3d[pid] = type(p)(p.xyz, p.color, p.error, p.image_ids[sel], p.point2d_idxs[sel])
+    # far away, looking elsewhere, sharing no sparse point
+    sub.add_image(Image(42, "lonely.png", 1, Rigid3(np.eye(3), np.array([30.0, 0.0, 0.0])), np.zeros((0, 2))))
+    with pytest.warns(UserWarning, match="lonely.png gets no depth map"):
+        report = dense_reconstruct(sub, dense_scene.image_dir, tmp_path / "d",
+                                   DenseConfig(num_workers=1, make_mesh=False, fusion=FusionOptions(min_consistent=1)))
+    assert list(report.skipped) == ["lonely.png"]
+    assert sorted(report.depth_maps) == ["view_00.png", "view_01.png", "view_02.png"]
+    assert not list((tmp_path / "d" / "depth_maps").glob("lonely*"))
+    assert report.num_points > 1000
+
+
+def test_workspace_without_a_sparse_model_is_a_clear_error(tmp_path) -> None:
+    with pytest.raises(FileNotFoundError, match="not a photogram workspace"):
+        run_dense(tmp_path / "nothing")
+    Workspace(tmp_path / "ws").close()
+    with pytest.raises(FileNotFoundError, match="no sparse model 0"):
+        run_dense(tmp_path / "ws")
+    run = subprocess.run([sys.executable, "-m", "photogram.cli", "dense", str(tmp_path / "ws"), "--quiet"],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 1 and "no sparse model 0" in run.stderr
+
+
+def test_mesh_command(tmp_path) -> None:
+    from photogram.dense.fusion import FusedPoints, write_fused
+
+    rng = np.random.default_rng(0)
+    n = rng.normal(size=(5000, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    ids = np.ones(5000, dtype=np.int64)
+    fused = FusedPoints(n, np.full((5000, 3), 128, np.uint8), n.astype(np.float32), np.full(5000, 3, np.int32),
+                        np.zeros(5000, np.float32), np.zeros(5000, np.float32), np.arange(5001), ids)
+    write_fused(tmp_path / "fused.ply", fused)
+    with warnings.catch_warnings():
+        run = subprocess.run([sys.executable, "-m", "photogram.cli", "mesh", str(tmp_path / "fused.ply"), "--method",
+                              "sdf", "--obj"], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    mesh = read_ply(tmp_path / "meshed.ply")
+    assert len(mesh["faces"]) > 1000 and (tmp_path / "meshed.obj").is_file()
+    assert np.median(np.abs(np.linalg.norm(mesh["points"], axis=1) - 1.0)) < 0.02
