@@ -64,12 +64,14 @@ class Evaluation:
 
 
 def evaluate(reconstruction: Reconstruction, truth: dict[str, GroundTruthCamera]) -> Evaluation:
-    """Compare the registered images (matched by file name) with the ground truth.
+    """Compare the registered images (matched by file name, or by the name without its extension when
+    the ground truth is keyed so, e.g. Metashape camera labels) with the ground truth.
 
     Raises:
         ValueError: fewer than 3 registered images have ground truth (no similarity alignment).
     """
     names = {im.name: image_id for image_id, im in reconstruction.images.items() if im.registered}
+    truth = _truth_by_image_name(names, truth)
     common = sorted(set(names) & set(truth))
     if len(common) < 3:
         raise ValueError(f"evaluation needs at least 3 registered images with ground truth, found {len(common)}")
@@ -95,13 +97,31 @@ def evaluate(reconstruction: Reconstruction, truth: dict[str, GroundTruthCamera]
                       float(np.median(focal_errors)) if focal_errors else None, float(sim.scale))
 
 
+def _truth_by_image_name(names, truth: dict[str, GroundTruthCamera]) -> dict[str, GroundTruthCamera]:
+    """``truth`` keyed by the image names of ``names``: an exact name, else the name without its
+    extension (Metashape labels); names with no ground truth are left out."""
+    out = dict(truth)
+    for name in names:
+        if name not in truth and Path(name).stem in truth:
+            out[name] = truth[Path(name).stem]
+    return out
+
+
 def read_ground_truth(spec: str) -> dict[str, GroundTruthCamera]:
     """Ground truth from ``kind:path``: ``strecha:DIR`` (``*.camera``), ``middlebury:PAR``,
-    ``nerf:transforms.json`` or ``colmap:MODEL_DIR``."""
+    ``nerf:transforms.json``, ``colmap:MODEL_DIR`` or ``metashape:CAMERAS.xml`` (a Metashape cameras
+    export, keyed by camera label, i.e. the image name without its extension)."""
     kind, _, path = spec.partition(":")
     if not path:
-        raise ValueError(f"ground truth {spec!r}: use kind:path with kind strecha, middlebury, nerf or colmap")
+        raise ValueError(f"ground truth {spec!r}: use kind:path with kind strecha, middlebury, nerf, colmap or "
+                         "metashape")
     p = Path(path)
+    if kind == "metashape":
+        from photogram.io.metashape import read_metashape_cameras
+
+        doc = read_metashape_cameras(p)
+        return {label: GroundTruthCamera(pose, doc.focal_length.get(label))
+                for label, pose in doc.cam_from_world.items()}
     if kind == "strecha":
         from photogram.io.strecha import read_strecha_camera
 
@@ -126,7 +146,7 @@ def read_ground_truth(spec: str) -> dict[str, GroundTruthCamera]:
         rec = read_model(p)
         return {im.name: GroundTruthCamera(im.cam_from_world, rec.cameras[im.camera_id].focal_length)
                 for im in rec.images.values() if im.registered}
-    raise ValueError(f"unknown ground-truth kind {kind!r}; use strecha, middlebury, nerf or colmap")
+    raise ValueError(f"unknown ground-truth kind {kind!r}; use strecha, middlebury, nerf, colmap or metashape")
 
 
 def read_nerf_transforms(path: Path, width: int | None = None) -> dict[str, GroundTruthCamera]:
@@ -146,3 +166,121 @@ def read_nerf_transforms(path: Path, width: int | None = None) -> dict[str, Grou
             name += ".png"
         out[name] = GroundTruthCamera(world_from_cam.inverse(), focal)
     return out
+
+
+# ------------------------------------------------------------------------------ control points
+
+
+@dataclass
+class ControlPointErrors:
+    """Surveyed control points triangulated in a model and checked leave-one-out.
+
+    Attributes:
+        labels: (K,) marker labels triangulated (seen in >= 2 registered images).
+        num_views: (K,) registered images measuring each.
+        reprojection_error_px: (K,) mean reprojection error of each triangulated marker (pixels).
+        model_xyz: (K, 3) triangulated positions in the model frame.
+        survey_xyz: (K, 3) surveyed positions (world units, e.g. metres).
+        loo_error: (K, 3) world-frame error vector of each point when the Sim3 is fitted to the
+            other K − 1 (a check point), in world units.
+        fit_residual: (K, 3) residuals of the Sim3 fitted to all K points.
+        scale: world units per model unit of the all-points Sim3.
+        skipped: label -> why a marker was not used.
+    """
+
+    labels: list[str]
+    num_views: np.ndarray
+    reprojection_error_px: np.ndarray
+    model_xyz: np.ndarray
+    survey_xyz: np.ndarray
+    loo_error: np.ndarray
+    fit_residual: np.ndarray
+    scale: float
+    skipped: dict[str, str]
+
+    @property
+    def loo_norm(self) -> np.ndarray:
+        """(K,) check-point error lengths (world units)."""
+        return np.linalg.norm(self.loo_error, axis=1)
+
+    @property
+    def loo_rmse(self) -> float:
+        """RMS of the check-point error lengths (world units)."""
+        return float(np.sqrt(np.mean(self.loo_norm ** 2))) if len(self.labels) else float("nan")
+
+    def table(self, unit: str = "m") -> str:
+        rows = [f"  {'point':<6} {'views':>5} {'reproj px':>9} {'dX':>8} {'dY':>8} {'dZ':>8} {'|d| ' + unit:>8}"]
+        for k, label in enumerate(self.labels):
+            d = self.loo_error[k]
+            rows.append(f"  {label:<6} {int(self.num_views[k]):>5} {self.reprojection_error_px[k]:>9.2f} "
+                        f"{d[0]:>8.4f} {d[1]:>8.4f} {d[2]:>8.4f} {np.linalg.norm(d):>8.4f}")
+        rows.append(f"  check-point RMSE (leave-one-out) {self.loo_rmse:.4f} {unit}; all-points Sim3 residual RMSE "
+                    f"{float(np.sqrt(np.mean(np.sum(self.fit_residual ** 2, axis=1)))):.4f} {unit}")
+        for label, why in self.skipped.items():
+            rows.append(f"  {label}: not used ({why})")
+        return "\n".join(rows)
+
+    def to_dict(self) -> dict:
+        return {"points": [{"label": label, "views": int(self.num_views[k]),
+                            "reprojection_error_px": float(self.reprojection_error_px[k]),
+                            "model_xyz": self.model_xyz[k].tolist(), "survey_xyz": self.survey_xyz[k].tolist(),
+                            "checkpoint_error": self.loo_error[k].tolist(),
+                            "checkpoint_error_norm": float(self.loo_norm[k])} for k, label in enumerate(self.labels)],
+                "checkpoint_rmse": self.loo_rmse, "scale": self.scale, "skipped": self.skipped}
+
+
+def control_point_errors(reconstruction: Reconstruction, references: dict[str, np.ndarray],
+                         measurements: dict[str, dict[str, np.ndarray]]) -> ControlPointErrors:
+    """Triangulate surveyed control points from their image measurements with the model's cameras,
+    align the model to the survey by a similarity (Umeyama) and give each point's error when it is
+    left out of the alignment (leave-one-out check points).
+
+    Args:
+        reconstruction: the model; images are matched to the measurement keys by name or by name
+            without extension.
+        references: label -> (3,) surveyed world position.
+        measurements: label -> {image name or stem -> (2,) pixel (COLMAP convention)}.
+    Returns:
+        :class:`ControlPointErrors` (world units of ``references``).
+    Raises:
+        ValueError: fewer than 4 points can be triangulated (a leave-one-out Sim3 needs 3).
+    """
+    from photogram.geometry.triangulation import triangulate_points
+
+    by_key = {}
+    for image_id, im in reconstruction.images.items():
+        if im.registered:
+            by_key[im.name] = image_id
+            by_key.setdefault(Path(im.name).stem, image_id)
+    labels, views, reproj, model_xyz, survey_xyz, skipped = [], [], [], [], [], {}
+    for label, ref in references.items():
+        seen = [(by_key[key], np.asarray(xy, dtype=np.float64)) for key, xy in measurements.get(label, {}).items()
+                if key in by_key]
+        if len(seen) < 2:
+            skipped[label] = f"measured in {len(seen)} registered image(s); 2 needed"
+            continue
+        cams = [reconstruction.cameras[reconstruction.images[i].camera_id] for i, _ in seen]
+        poses = [reconstruction.images[i].cam_from_world for i, _ in seen]
+        pixels = np.stack([xy for _, xy in seen])[None]
+        X = triangulate_points(cams, poses, pixels)[0]
+        if not np.all(np.isfinite(X)):
+            skipped[label] = "triangulation failed"
+            continue
+        err = [np.linalg.norm(c.img_from_cam(p.apply(X[None]))[0] - xy) for c, p, (_, xy) in zip(cams, poses, seen,
+                                                                                                   strict=True)]
+        labels.append(label)
+        views.append(len(seen))
+        reproj.append(float(np.mean(err)))
+        model_xyz.append(X)
+        survey_xyz.append(np.asarray(ref, dtype=np.float64))
+    if len(labels) < 4:
+        raise ValueError(f"control points: {len(labels)} triangulated ({', '.join(labels) or 'none'}); "
+                         "leave-one-out needs at least 4")
+    M, S = np.array(model_xyz), np.array(survey_xyz)
+    loo = np.empty_like(S)
+    for k in range(len(labels)):
+        others = np.arange(len(labels)) != k
+        loo[k] = umeyama(M[others], S[others]).apply(M[k][None])[0] - S[k]
+    sim = umeyama(M, S)
+    return ControlPointErrors(labels, np.array(views), np.array(reproj), M, S, loo, sim.apply(M) - S,
+                              float(sim.scale), skipped)

@@ -1,0 +1,232 @@
+"""Temperatures in the 3D model: every observation of every 3D point sampled in its radiometric image.
+
+For each point the measurement values at its observations (bilinear interpolation at the keypoint
+position in the ORIGINAL radiometric file, never the detection image) give the per-point median,
+standard deviation, median absolute deviation and count; these are written as PLY scalar fields with
+a colour-mapped RGB (:func:`write_thermal_ply`), in the unit of the values (raw counts when no
+conversion is known; see :mod:`photogram.thermal.radiometric`).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from photogram.scene.reconstruction import Reconstruction
+from photogram.thermal.radiometric import RadiometricCalibration, RadiometricImage, read_radiometric
+
+__all__ = [
+    "PointTemperatures",
+    "colour_map",
+    "point_temperatures",
+    "robust_point_statistics",
+    "sample_bilinear",
+    "write_thermal_ply",
+]
+
+logger = logging.getLogger(__name__)
+
+
+def sample_bilinear(values: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Bilinear interpolation of an image at sub-pixel positions.
+
+    Pixel convention of COLMAP / photogram: the centre of pixel (column c, row r) is at
+    (c + 0.5, r + 0.5), so a position exactly on a pixel centre returns that pixel's value. Positions
+    outside the image centres are clamped to the border pixels (a keypoint lies inside its image);
+    NaN neighbours give NaN.
+
+    Args:
+        values: (H, W) image values (any real dtype; computed in float64).
+        xy: (M, 2) positions (x right, y down) in pixels.
+    Returns:
+        (M,) float64 interpolated values.
+    """
+    img = np.asarray(values, dtype=np.float64)
+    pts = np.asarray(xy, dtype=np.float64)
+    if img.ndim != 2:
+        raise ValueError(f"values must be (H, W), got {img.shape}")
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"xy must be (M, 2), got {pts.shape}")
+    h, w = img.shape
+    x = np.clip(pts[:, 0] - 0.5, 0.0, w - 1.0)
+    y = np.clip(pts[:, 1] - 0.5, 0.0, h - 1.0)
+    x0 = np.minimum(np.floor(x).astype(np.int64), max(w - 2, 0))
+    y0 = np.minimum(np.floor(y).astype(np.int64), max(h - 2, 0))
+    x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
+    fx, fy = x - x0, y - y0
+    top = img[y0, x0] * (1.0 - fx) + img[y0, x1] * fx
+    bottom = img[y1, x0] * (1.0 - fx) + img[y1, x1] * fx
+    return top * (1.0 - fy) + bottom * fy
+
+
+def robust_point_statistics(samples: np.ndarray, obs_point: np.ndarray, num_points: int) -> dict[str, np.ndarray]:
+    """Per-point median, std (population, ddof 0), MAD (median |v − median|) and count of samples.
+
+    Vectorised by sorting the observations by (point, value) once: medians are read at the middle
+    of each point's run, the MAD from a second sort of the absolute deviations.
+
+    Args:
+        samples: (M,) sampled values (NaN samples are left out).
+        obs_point: (M,) index 0..P−1 of the point of each sample.
+        num_points: P.
+    Returns:
+        dict of (P,) arrays "median", "std", "mad" (float64; NaN for points without a sample) and
+        "count" (int64).
+    """
+    v = np.asarray(samples, dtype=np.float64)
+    p = np.asarray(obs_point, dtype=np.int64)
+    if v.shape != p.shape or v.ndim != 1:
+        raise ValueError(f"samples and obs_point must be (M,) arrays of one length, got {v.shape} and {p.shape}")
+    keep = np.isfinite(v)
+    v, p = v[keep], p[keep]
+    count = np.bincount(p, minlength=num_points).astype(np.int64)
+    median = _grouped_median(v, p, count)
+    sums = np.bincount(p, weights=v, minlength=num_points)
+    mean = np.divide(sums, count, out=np.full(num_points, np.nan), where=count > 0)
+    dev2 = np.bincount(p, weights=(v - mean[p]) ** 2, minlength=num_points)
+    std = np.sqrt(np.divide(dev2, count, out=np.full(num_points, np.nan), where=count > 0))
+    mad = _grouped_median(np.abs(v - median[p]), p, count)
+    return {"median": median, "std": std, "mad": mad, "count": count}
+
+
+def _grouped_median(v: np.ndarray, p: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """(P,) median of the values v of each group p (count[p] of them; NaN for empty groups)."""
+    order = np.lexsort((v, p))
+    sorted_v = v[order]
+    starts = np.concatenate([[0], np.cumsum(count)[:-1]])
+    out = np.full(len(count), np.nan)
+    has = count > 0
+    lo = starts[has] + (count[has] - 1) // 2
+    hi = starts[has] + count[has] // 2
+    out[has] = 0.5 * (sorted_v[lo] + sorted_v[hi])
+    return out
+
+
+@dataclass
+class PointTemperatures:
+    """Temperatures of the points of one reconstruction.
+
+    Attributes:
+        point3d_ids: (P,) point ids (order of :meth:`Reconstruction.to_arrays`).
+        xyz: (P, 3) point positions.
+        median, std, mad: (P,) per-point statistics of the samples, in ``unit``.
+        count: (P,) number of samples (observations in a readable radiometric image).
+        samples: (M,) the value at every observation (NaN where its image could not be read).
+        obs_point: (M,) index into the P points of each observation.
+        obs_image: (M,) image id of each observation.
+        obs_xy: (M, 2) keypoint position of each observation (pixels).
+        unit: unit of all values.
+        images: image id -> file name of the images sampled.
+    """
+
+    point3d_ids: np.ndarray
+    xyz: np.ndarray
+    median: np.ndarray
+    std: np.ndarray
+    mad: np.ndarray
+    count: np.ndarray
+    samples: np.ndarray
+    obs_point: np.ndarray
+    obs_image: np.ndarray
+    obs_xy: np.ndarray
+    unit: str
+    images: dict[int, str]
+
+
+Reader = Callable[[Path], RadiometricImage]
+
+
+def point_temperatures(reconstruction: Reconstruction, image_dir: str | os.PathLike,
+                       calibration: RadiometricCalibration | None = None,
+                       reader: Reader | None = None) -> PointTemperatures:
+    """Sample every observation of every 3D point in its radiometric image (bilinear, COLMAP pixel
+    convention) and reduce per point (:func:`robust_point_statistics`).
+
+    One image is read at a time (a loop over images, the observations of each sampled in one batch).
+
+    Args:
+        reconstruction: the model (registered images, points with tracks).
+        image_dir: the folder of the original image files (``image.name`` relative to it).
+        calibration: raw-count conversion (None: raw values, unit "counts").
+        reader: path -> :class:`RadiometricImage` (default :func:`read_radiometric` with
+            ``calibration``); for tests or other containers.
+    Returns:
+        :class:`PointTemperatures`.
+    Raises:
+        ValueError: the images hold values of different units.
+    """
+    reader = reader or (lambda path: read_radiometric(path, calibration))
+    arrays = reconstruction.to_arrays()
+    samples = np.full(len(arrays.observations), np.nan)
+    obs_image_id = arrays.image_ids[arrays.obs_image] if len(arrays.obs_image) else np.zeros(0, dtype=np.int64)
+    units: dict[str, str] = {}
+    names = {}
+    for k, image_id in enumerate(arrays.image_ids):
+        sel = np.flatnonzero(arrays.obs_image == k)
+        name = reconstruction.images[int(image_id)].name
+        names[int(image_id)] = name
+        if sel.size == 0:
+            continue
+        try:
+            image = reader(Path(image_dir) / name)
+        except (OSError, ValueError) as err:
+            logger.warning("no temperatures from %s: %s", name, err)
+            continue
+        units.setdefault(image.unit, name)
+        samples[sel] = sample_bilinear(image.values, arrays.observations[sel])
+    if len(units) > 1:
+        raise ValueError("the images hold values of different units: " +
+                         "; ".join(f"{unit!r} (e.g. {name})" for unit, name in units.items()))
+    stats = robust_point_statistics(samples, arrays.obs_point, len(arrays.points))
+    return PointTemperatures(arrays.point3d_ids, arrays.points, stats["median"], stats["std"], stats["mad"],
+                             stats["count"], samples, arrays.obs_point, obs_image_id, arrays.observations,
+                             next(iter(units), "counts"), names)
+
+
+def colour_map(values: np.ndarray, lo: float | None = None, hi: float | None = None,
+               colormap: int = cv2.COLORMAP_INFERNO) -> np.ndarray:
+    """RGB colours of scalar values through an OpenCV colour map (inferno by default).
+
+    Args:
+        values: (P,) values; NaN gets mid grey.
+        lo, hi: the values mapped to the ends of the map (default: the 2nd and 98th percentiles).
+        colormap: an OpenCV ``COLORMAP_*`` id.
+    Returns:
+        (P, 3) uint8 RGB.
+    """
+    v = np.asarray(values, dtype=np.float64).reshape(-1)
+    finite = np.isfinite(v)
+    out = np.full((len(v), 3), 128, dtype=np.uint8)
+    if not finite.any():
+        return out
+    if lo is None or hi is None:
+        p_lo, p_hi = np.percentile(v[finite], [2.0, 98.0])
+        lo = p_lo if lo is None else lo
+        hi = p_hi if hi is None else hi
+    scale = 255.0 / (hi - lo) if hi > lo else 0.0
+    levels = np.round(np.clip((v[finite] - lo) * scale, 0, 255)).astype(np.uint8)
+    bgr = cv2.applyColorMap(levels.reshape(-1, 1), colormap).reshape(-1, 3)
+    out[finite] = bgr[:, ::-1]
+    return out
+
+
+def write_thermal_ply(path: str | os.PathLike, temperatures: PointTemperatures) -> None:
+    """The points as PLY with a colour-mapped RGB (of the median) and the scalar fields
+    ``temperature`` (median), ``temperature_std``, ``temperature_mad`` (float, in the unit named in
+    the header comment) and ``temperature_count`` (int). Points without a sample are written with
+    NaN statistics and count 0."""
+    from photogram.io.ply import write_ply
+
+    t = temperatures
+    write_ply(path, t.xyz.reshape(-1, 3), colour_map(t.median),
+              extra={"temperature": t.median.astype(np.float32), "temperature_std": t.std.astype(np.float32),
+                     "temperature_mad": t.mad.astype(np.float32), "temperature_count": t.count.astype(np.int32)},
+              comments=[f"temperature unit: {t.unit}",
+                        "temperature = median over the point's observations (bilinear samples of the radiometric "
+                        "images); temperature_std, temperature_mad: spread across views"])

@@ -1,0 +1,161 @@
+"""Per-point temperatures: bilinear sampling convention, per-point statistics, PLY fields, the
+consistency report and its sanity check, on a synthetic model with known values."""
+
+from __future__ import annotations
+
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+from photogram.camera import Camera
+from photogram.geometry.rigid import Rigid3
+from photogram.io.ply import read_ply
+from photogram.scene.reconstruction import Image, Reconstruction
+from photogram.thermal.consistency import (
+    consistency_report,
+    random_pixel_spread,
+    shared_point_pairs,
+    write_consistency_plots,
+)
+from photogram.thermal.radiometric import RadiometricCalibration
+from photogram.thermal.temperatures import (
+    colour_map,
+    point_temperatures,
+    robust_point_statistics,
+    sample_bilinear,
+    write_thermal_ply,
+)
+
+
+def test_bilinear_sampling_follows_the_colmap_pixel_convention():
+    img = np.arange(12, dtype=np.float64).reshape(3, 4)  # value = 4 r + c
+    centres = np.array([[0.5, 0.5], [3.5, 2.5], [1.5, 1.5]])
+    np.testing.assert_allclose(sample_bilinear(img, centres), [0, 11, 5])
+    np.testing.assert_allclose(sample_bilinear(img, [[1.0, 0.5], [1.5, 1.0]]), [0.5, 3.0])  # half-way
+    np.testing.assert_allclose(sample_bilinear(img, [[-3.0, 0.5], [9.0, 9.0]]), [0, 11])  # clamped
+    # agrees with OpenCV's remap once the half-pixel shift is made (the one conversion)
+    rng = np.random.default_rng(0)
+    big = rng.uniform(0, 100, (30, 40))
+    xy = rng.uniform(1, 29, (50, 2))
+    ref = cv2.remap(big.astype(np.float32), (xy[:, 0] - 0.5).astype(np.float32).reshape(1, -1),
+                    (xy[:, 1] - 0.5).astype(np.float32).reshape(1, -1), cv2.INTER_LINEAR)[0]
+    np.testing.assert_allclose(sample_bilinear(big, xy), ref, atol=1e-3)
+
+
+def test_point_statistics_match_numpy():
+    rng = np.random.default_rng(1)
+    counts = rng.integers(1, 7, 50)
+    obs_point = np.repeat(np.arange(50), counts)
+    samples = rng.normal(20, 2, obs_point.size)
+    perm = rng.permutation(obs_point.size)  # order must not matter
+    stats = robust_point_statistics(samples[perm], obs_point[perm], 52)
+    for p in range(50):
+        v = samples[obs_point == p]
+        assert stats["median"][p] == pytest.approx(np.median(v))
+        assert stats["std"][p] == pytest.approx(np.std(v))
+        assert stats["mad"][p] == pytest.approx(np.median(np.abs(v - np.median(v))))
+        assert stats["count"][p] == len(v)
+    assert stats["count"][50] == 0 and np.isnan(stats["median"][51])
+
+
+def _scene(tmp_path, noise: float = 0.0, seed: int = 0):
+    """Three cameras looking at a plane z = 5 whose 'temperature' is T(X, Y) = 3000 + 40 X + 25 Y;
+    each view's 16-bit image is that field rendered through the camera (plus noise)."""
+    rng = np.random.default_rng(seed)
+    w, h, f = 160, 120, 150.0
+    cam = Camera("PINHOLE", w, h, [f, f, w / 2, h / 2])
+    rec = Reconstruction()
+    rec.add_camera(cam, 1)
+    poses = [Rigid3(np.eye(3), np.array([tx, 0.0, 0.0])) for tx in (0.0, -0.4, -0.8)]
+    uu, vv = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)
+    pts = np.column_stack([rng.uniform(-1.0, 2.0, 60), rng.uniform(-1.0, 1.0, 60), np.full(60, 5.0)])
+    keypoints = []
+    for k, pose in enumerate(poses):
+        # the plane point seen at each pixel: X = x z + C
+        X = (uu - w / 2) / f * 5.0 - pose.translation[0]
+        Y = (vv - h / 2) / f * 5.0
+        values = 3000 + 40 * X + 25 * Y + rng.normal(0, noise, X.shape)
+        cv2.imwrite(str(tmp_path / f"v{k}.png"), np.clip(np.round(values), 0, 65535).astype(np.uint16))
+        keypoints.append(cam.img_from_cam(pose.apply(pts)))
+        rec.add_image(Image(k + 1, f"v{k}.png", 1, pose, keypoints[-1]))
+    for j, X in enumerate(pts):
+        seen = [k for k in range(3) if np.all((keypoints[k][j] > 0) & (keypoints[k][j] < [w, h]))]
+        if len(seen) >= 2:
+            rec.add_point3d(X, np.array(seen) + 1, np.full(len(seen), j))
+    truth = {pid: 3000 + 40 * p.xyz[0] + 25 * p.xyz[1] for pid, p in rec.points3d.items()}
+    return rec, truth
+
+
+def test_point_temperatures_track_the_surface(tmp_path):
+    rec, truth = _scene(tmp_path)
+    temps = point_temperatures(rec, tmp_path)
+    assert temps.unit == "counts"
+    assert len(temps.point3d_ids) == len(rec.points3d) > 20
+    expected = np.array([truth[int(p)] for p in temps.point3d_ids])
+    np.testing.assert_allclose(temps.median, expected, atol=0.6)  # rounding of the 16-bit image
+    assert np.all(temps.std < 0.6) and np.all(temps.count >= 2)
+    # a linear calibration converts, and the unit says so
+    cal = RadiometricCalibration.linear(0.01, -30.0, "degC")
+    converted = point_temperatures(rec, tmp_path, cal)
+    assert converted.unit == "degC"
+    np.testing.assert_allclose(converted.median, 0.01 * temps.median - 30.0, atol=1e-9)
+
+
+def test_unreadable_image_is_left_out_not_fatal(tmp_path):
+    rec, _ = _scene(tmp_path)
+    (tmp_path / "v2.png").write_bytes(b"")
+    temps = point_temperatures(rec, tmp_path)
+    assert np.all(np.isnan(temps.samples[temps.obs_image == 3]))
+    assert np.all(np.isfinite(temps.median[temps.count > 0]))
+
+
+def test_thermal_ply_fields_round_trip(tmp_path):
+    rec, _ = _scene(tmp_path)
+    temps = point_temperatures(rec, tmp_path)
+    write_thermal_ply(tmp_path / "t.ply", temps)
+    ply = read_ply(tmp_path / "t.ply")
+    np.testing.assert_allclose(ply["temperature"], temps.median.astype(np.float32))
+    np.testing.assert_array_equal(ply["temperature_count"], temps.count)
+    assert {"temperature_std", "temperature_mad"} <= set(ply)
+    assert b"temperature unit: counts" in (tmp_path / "t.ply").read_bytes()[:600]
+    colours = colour_map(temps.median)
+    np.testing.assert_array_equal(ply["colors"][:, :3], colours)
+    order = np.argsort(temps.median)
+    assert colours[order[-1]].sum() > colours[order[0]].sum()  # inferno: hot is bright
+
+
+def test_consistency_report_and_sanity_check(tmp_path):
+    rec, _ = _scene(tmp_path, noise=1.0)
+    temps = point_temperatures(rec, tmp_path)
+    images = {i: cv2.imread(str(tmp_path / f"v{i - 1}.png"), cv2.IMREAD_UNCHANGED).astype(float) for i in (1, 2, 3)}
+    spread = random_pixel_spread(temps, images, np.random.default_rng(0))
+    report = consistency_report(temps, spread, num_worst=5)
+    sanity = report["sanity"]
+    assert sanity["passed"] and sanity["median_point_spread"] < 0.2 * sanity["median_random_pixel_spread"]
+    view = report["view_vs_view"]
+    assert view["correlation"] > 0.99 and view["shared_points"] == len(view["values_a"])
+    pairs = shared_point_pairs(temps)
+    assert [len(p[2]) for p in pairs] == sorted((len(p[2]) for p in pairs), reverse=True)
+    assert len(report["worst_points"]) == 5
+    assert report["worst_points"][0]["std"] >= report["worst_points"][-1]["std"]
+    assert sum(report["spread"]["histogram_of_std"]["counts"]) == report["points_seen_twice"]
+    json.dumps(report)  # JSON-ready
+    plots = write_consistency_plots(report, tmp_path / "reports")
+    for path in plots.values():
+        img = cv2.imread(path)
+        assert img is not None and img.shape[2] == 3
+    assert set(plots) == {"spread_histogram", "view_vs_view"}
+
+
+def test_a_wrong_sampling_fails_the_sanity_check(tmp_path):
+    rec, _ = _scene(tmp_path, noise=1.0)
+    temps = point_temperatures(rec, tmp_path)
+    images = {i: cv2.imread(str(tmp_path / f"v{i - 1}.png"), cv2.IMREAD_UNCHANGED).astype(float) for i in (1, 2, 3)}
+    shuffled = temps.samples.copy()
+    np.random.default_rng(3).shuffle(shuffled)  # samples that do not follow the points
+    stats = robust_point_statistics(shuffled, temps.obs_point, len(temps.point3d_ids))
+    temps.std, temps.median, temps.mad = stats["std"], stats["median"], stats["mad"]
+    report = consistency_report(temps, random_pixel_spread(temps, images, np.random.default_rng(0)))
+    assert not report["sanity"]["passed"] or report["sanity"]["ratio"] > 0.5
