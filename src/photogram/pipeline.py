@@ -131,6 +131,34 @@ def peak_rss_mb() -> float:
     return max(own, children) / 1024.0  # Linux reports kilobytes
 
 
+def duplicate_files(paths: list[Path]) -> dict[Path, Path]:
+    """Files whose bytes equal an earlier file's in ``paths``: {copy: first}. Only files of equal size
+    are hashed (SHA-256), so a folder without duplicates costs one ``stat`` per file."""
+    import hashlib
+
+    by_size: dict[int, list[Path]] = {}
+    for path in paths:
+        try:
+            by_size.setdefault(path.stat().st_size, []).append(path)
+        except OSError:
+            continue  # unreadable: the reader names it
+    copies: dict[Path, Path] = {}
+    for group in by_size.values():
+        if len(group) < 2 or group[0].stat().st_size == 0:
+            continue
+        first: dict[str, Path] = {}
+        for path in group:
+            try:
+                digest = hashlib.sha256(path.read_bytes()).hexdigest()
+            except OSError:
+                continue
+            if digest in first:
+                copies[path] = first[digest]
+            else:
+                first[digest] = path
+    return copies
+
+
 _FEATURE_TABLES = ("two_view_geometries", "matches", "descriptors", "keypoints", "pose_priors", "frame_data",
                    "frames", "images", "rig_sensors", "rigs", "cameras")
 
@@ -207,7 +235,13 @@ def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureCon
     for camera_id, camera in db.cameras().items():
         shared.setdefault((camera.width, camera.height), camera_id)
     todo = []
+    copies = duplicate_files(paths)
     for path in paths:
+        if path in copies:
+            why = f"a byte-identical copy of {copies[path].name} (a duplicate adds no view)"
+            warnings.warn(f"skipping {path}: {why}", UserWarning, stacklevel=2)
+            report.failed[path.name] = why
+            continue
         try:
             if db.has_keypoints(db.image_id(path.name)):
                 report.skipped += 1
@@ -227,6 +261,11 @@ def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureCon
             except KeyError:
                 camera_id = shared.get(size) if config.single_camera else None
                 if camera_id is None:
+                    if config.single_camera and shared:
+                        other = next(iter(shared))
+                        warnings.warn(f"{Path(image_dir) / name} is {size[0]}x{size[1]}, unlike the {other[0]}x"
+                                      f"{other[1]} of the other images: it gets a camera of its own", UserWarning,
+                                      stacklevel=3)
                     camera_id = db.add_camera(camera, prior_focal_length=prior)
                     shared.setdefault(size, camera_id)
                 image_id = db.add_image(name, camera_id)

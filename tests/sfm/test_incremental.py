@@ -72,8 +72,11 @@ def test_disconnected_image_is_reported() -> None:
     _, cameras, images, geometries = _synthetic_inputs(1, num_views=4)
     images[9] = Image(9, "lonely.png", 1, None, np.random.default_rng(0).uniform(0, 500, (50, 2)))
     models, report = incremental_mapping(cameras, images, geometries, MapperOptions(init_min_tri_angle_deg=4.0))
-    assert report.unregistered_reasons[9] == "no verified image pair"
+    assert report.unregistered_reasons[9].startswith("no verified image pair")
     assert len(models[0].registered_image_ids()) == 4
+    images[10] = Image(10, "blank.png", 1, None, np.zeros((3, 2)))
+    _, report = incremental_mapping(cameras, images, geometries, MapperOptions(init_min_tri_angle_deg=4.0))
+    assert report.unregistered_reasons[10].startswith("too few features (3)")
     assert isinstance(models[0].images[1].cam_from_world, Rigid3)
 
 

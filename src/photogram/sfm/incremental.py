@@ -33,6 +33,9 @@ from photogram.sfm.tracks import Tracks, build_tracks
 logger = logging.getLogger(__name__)
 
 
+MIN_FEATURES_TO_MATCH = 16  # below this an image cannot pass verification (15 inliers) with anything
+
+
 @dataclass(frozen=True)
 class MapperOptions:
     """Options of :func:`incremental_mapping` (defaults close to COLMAP's).
@@ -174,8 +177,12 @@ def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
     for image_id in map(int, image_ids):
         if image_id in report.registered:
             continue
-        if image_id not in connected:
-            report.unregistered_reasons[image_id] = "no verified image pair"
+        num_features = len(images[image_id].keypoints)
+        if num_features < MIN_FEATURES_TO_MATCH:
+            report.unregistered_reasons[image_id] = (f"too few features ({num_features}): a blank, uniform or "
+                                                     "featureless image")
+        elif image_id not in connected:
+            report.unregistered_reasons[image_id] = "no verified image pair (no overlap with the other images)"
         else:
             report.unregistered_reasons[image_id] = "not enough 2D-3D correspondences to register"
     return models, report
