@@ -41,6 +41,7 @@ def _configs(args: argparse.Namespace):
     from photogram.features.sift import SiftOptions
     from photogram.pipeline import FeatureConfig, MatchConfig
     from photogram.sfm.incremental import MapperOptions
+    from photogram.thermal.options import thermal_preprocess_options
 
     size, count = getattr(args, "max_image_size", 1600), getattr(args, "max_features", 8192)
     dsp = getattr(args, "dsp", False)
@@ -50,7 +51,7 @@ def _configs(args: argparse.Namespace):
                                                   domain_size_pooling=dsp),
                              camera_file=getattr(args, "camera", None),
                              single_camera=not getattr(args, "camera_per_image", False),
-                             num_workers=getattr(args, "workers", 0))
+                             num_workers=getattr(args, "workers", 0), thermal=thermal_preprocess_options(args))
     pairs_file = getattr(args, "pairs_file", None)
     matching = MatchConfig(pairs="file" if pairs_file else getattr(args, "pairs", None) or "exhaustive",
                            sequential_window=getattr(args, "window", 10), pairs_file=pairs_file,
@@ -158,6 +159,13 @@ def _cmd_reconstruct(args: argparse.Namespace) -> int:
         _, route_mapper = mapping_route(ws, args.intrinsics, args.camera)
         models, mapping = run_mapping(ws, mapper, image_dir=args.images, mapper=route_mapper)
         timings["mapping"] = time.perf_counter() - start
+        thermal_lines: list[str] = []
+        if features.thermal is not None and models:  # per-point temperatures, reports/thermal.json
+            from photogram.thermal.stage import run_thermal_for_cli
+
+            start = time.perf_counter()
+            thermal_lines = run_thermal_for_cli(ws, args, models, features.thermal, report.failed)
+            timings["thermal"] = time.perf_counter() - start
         names = {i: r.name for i, r in ws.db.images().items()}
     if getattr(args, "dense", False) and models:  # depth maps, fused points, mesh of model 0
         from photogram.commands.dense import dense_config, print_dense_report
@@ -176,6 +184,8 @@ def _cmd_reconstruct(args: argparse.Namespace) -> int:
             print(f"photogram reconstruct: warning: no report: {err}", file=sys.stderr)
     _print_models(models, mapping, args.output, names)
     for line in getattr(mapping, "lines", list)():  # the uncalibrated route's stages and recovered K
+        print("  " + line)
+    for line in thermal_lines:
         print("  " + line)
     for name, reason in sorted(report.failed.items()):
         print(f"  skipped {name}: {reason}")
@@ -271,6 +281,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="detector: SIFT, or Harris corners with SIFT descriptors")
         p.add_argument("--dsp", action="store_true",
                        help="domain-size pooled SIFT descriptors (slower; more matches across wide baselines)")
+        from photogram.thermal.options import add_thermal_arguments
+
+        add_thermal_arguments(p)
 
     def verbosity_options(p: argparse.ArgumentParser) -> None:
         p.add_argument("--quiet", action="store_true", help="no progress bars or log")

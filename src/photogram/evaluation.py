@@ -71,6 +71,7 @@ def evaluate(reconstruction: Reconstruction, truth: dict[str, GroundTruthCamera]
         ValueError: fewer than 3 registered images have ground truth (no similarity alignment).
     """
     names = {im.name: image_id for image_id, im in reconstruction.images.items() if im.registered}
+    num_truth = len(truth)
     truth = _truth_by_image_name(names, truth)
     common = sorted(set(names) & set(truth))
     if len(common) < 3:
@@ -92,7 +93,7 @@ def evaluate(reconstruction: Reconstruction, truth: dict[str, GroundTruthCamera]
         if f_true:
             camera = reconstruction.cameras[reconstruction.images[names[n]].camera_id]
             focal_errors.append(abs(camera.focal_length - f_true) / f_true)
-    return Evaluation(len(truth), len(names), len(common), float(np.sqrt(np.mean(errors**2))), float(np.median(errors)),
+    return Evaluation(num_truth, len(names), len(common), float(np.sqrt(np.mean(errors**2))), float(np.median(errors)),
                       float(np.median(rotation_errors)), float(np.median(relative)), float(np.max(relative)),
                       float(np.median(focal_errors)) if focal_errors else None, float(sim.scale))
 

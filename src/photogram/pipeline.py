@@ -43,6 +43,7 @@ from photogram.progress import progress
 from photogram.scene.reconstruction import Image, Reconstruction
 from photogram.scene.two_view_geometry import TwoViewConfiguration
 from photogram.sfm.incremental import MapperOptions, MappingReport, incremental_mapping
+from photogram.thermal.preprocess import PreprocessOptions
 
 logger = logging.getLogger(__name__)
 
@@ -58,6 +59,9 @@ class FeatureConfig:
         camera_model: model of cameras seeded from EXIF when no camera file is given.
         single_camera: one camera for all images of the same size (else one per image).
         num_workers: extraction processes (0: one per CPU core; 1: in this process).
+        thermal: thermal images: detection runs on the 8-bit image these options make
+            (:func:`photogram.thermal.preprocess.preprocess_for_detection`; the files are never changed),
+            nearly uniform images are skipped with a warning, and mixed bit depths are an error. None: off.
     """
 
     sift: SiftOptions = field(default_factory=SiftOptions)
@@ -67,6 +71,7 @@ class FeatureConfig:
     camera_model: str = "SIMPLE_RADIAL"
     single_camera: bool = True
     num_workers: int = 0
+    thermal: PreprocessOptions | None = None
 
 
 @dataclass(frozen=True)
@@ -207,11 +212,35 @@ def _extract_image(path: Path):
         image = read_image(path)
     except ImageReadError as err:
         return path.name, None, None, None, None, False, str(err)
-    features = extract_harris(image, config.harris) if config.detector == "harris" else extract_sift(image,
-                                                                                                   config.sift)
+    detect = image
+    if config.thermal is not None:  # detection on a contrast-stretched copy; the file's values stay as they are
+        from photogram.thermal.preprocess import is_nearly_uniform, preprocess_for_detection
+
+        uniform, why = is_nearly_uniform(image, config.thermal.min_contrast_to_noise)
+        if uniform:
+            return (path.name, None, None, None, None, False,
+                    f"nearly uniform thermal image ({why}): no features, left unregistered")
+        detect = preprocess_for_detection(image, config.thermal)
+    features = extract_harris(detect, config.harris) if config.detector == "harris" else extract_sift(detect,
+                                                                                                    config.sift)
     camera, prior = _camera_for(path, image, config)
     return (path.name, features.keypoints, features.descriptors, (image.shape[1], image.shape[0]), camera, prior,
             None)
+
+
+def _thermal_feature_config(paths: list[Path], config: FeatureConfig) -> FeatureConfig:
+    """Thermal input checks before extraction: one bit depth for all files (else an error naming the
+    files that differ), and the sequence's value range when normalising per sequence."""
+    from dataclasses import replace
+
+    from photogram.thermal.preprocess import sequence_range
+    from photogram.thermal.radiometric import check_uniform_bit_depth
+
+    check_uniform_bit_depth(paths)
+    if config.thermal.scope == "sequence" and config.thermal.sequence_range is None:
+        found = sequence_range([read_image(p) for p in paths], config.thermal.clip_percent)
+        config = replace(config, thermal=replace(config.thermal, sequence_range=found))
+    return config
 
 
 def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureConfig | None = None) -> StageReport:
@@ -228,6 +257,8 @@ def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureCon
     start = time.perf_counter()
     report = StageReport()
     paths = list_images(image_dir)  # raises on a folder without images
+    if config.thermal is not None:
+        config = _thermal_feature_config(paths, config)
     digest = stage_hash(config)
     _begin_stage(workspace, "features", digest, _FEATURE_TABLES, ("matching", "mapping"))
     db = workspace.db

@@ -159,3 +159,24 @@ def test_a_wrong_sampling_fails_the_sanity_check(tmp_path):
     temps.std, temps.median, temps.mad = stats["std"], stats["median"], stats["mad"]
     report = consistency_report(temps, random_pixel_spread(temps, images, np.random.default_rng(0)))
     assert not report["sanity"]["passed"] or report["sanity"]["ratio"] > 0.5
+
+
+def test_per_image_offsets_recover_a_raw_count_drift(tmp_path):
+    rec, _truth = _scene(tmp_path)
+    drift = {1: -60.0, 2: 15.0, 3: 45.0}  # e.g. the counts of each frame after a shutter correction
+    for image_id, offset in drift.items():
+        path = tmp_path / f"v{image_id - 1}.png"
+        img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED).astype(float) + offset
+        cv2.imwrite(str(path), img.astype(np.uint16))
+    temps = point_temperatures(rec, tmp_path)
+    got = np.array([temps.image_offsets[i] for i in (1, 2, 3)])
+    want = np.array(list(drift.values()))
+    np.testing.assert_allclose(got, want - want.mean(), atol=0.6)
+    assert np.median(temps.std[temps.count >= 2]) > 20  # the raw values disagree across views ...
+    assert np.median(temps.std_corrected[temps.count >= 2]) < 0.6  # ... by the drift only
+    report = consistency_report(temps)
+    assert report["image_offsets"]["offset_std"] == pytest.approx(np.std(want), abs=0.6)
+    write_thermal_ply(tmp_path / "t.ply", temps)
+    ply = read_ply(tmp_path / "t.ply")
+    np.testing.assert_allclose(ply["temperature"], temps.median.astype(np.float32))  # measured values unchanged
+    assert "temperature_offset_corrected" in ply

@@ -8,6 +8,8 @@ The data of the report's thermal section (``reports/thermal.json``, with PNG plo
   one view against the other, with Pearson's correlation coefficient (and the pooled coefficient over
   the ``num_pairs`` best-connected pairs);
 - the points whose views disagree most (largest std), with their samples per image;
+- the per-image offsets of the values (raw counts drift between images; see
+  :func:`photogram.thermal.temperatures.per_image_offsets`) and the spread left after removing them;
 - the sanity check that the samples track the surface: the median per-point spread must be below the
   median spread of the same points' values at random other pixels of the same images (a mis-registered
   model or a sampling at wrong positions would not tell the two apart).
@@ -176,6 +178,15 @@ def consistency_report(temperatures: PointTemperatures, random_spread: RandomPix
                       "std": float(std[k]), "mad": float(mad[k]), "count": int(t.count[k]),
                       "samples": [{"image": t.images.get(int(t.obs_image[j]), str(t.obs_image[j])),
                                    "xy": t.obs_xy[j].tolist(), "value": float(t.samples[j])} for j in sel]})
+    drift: dict = {}
+    if t.image_offsets:
+        off = np.array(list(t.image_offsets.values()))
+        std_c = np.where(multi, t.std_corrected, np.nan) if t.std_corrected is not None else np.full_like(std, np.nan)
+        drift = {"what": "per-image offsets of the values (v = point value + image offset, least squares): the drift "
+                         "of raw counts between images; the spread after removing them",
+                 "offset_range": [float(off.min()), float(off.max())], "offset_std": float(off.std()),
+                 "offsets": {t.images.get(i, str(i)): float(o) for i, o in t.image_offsets.items()},
+                 "spread_std_after": _summary(std_c)}
     sanity: dict = {}
     if random_spread is not None:
         both = np.isfinite(std) & np.isfinite(random_spread.std)
@@ -197,6 +208,7 @@ def consistency_report(temperatures: PointTemperatures, random_spread: RandomPix
         "view_vs_view": view,
         "worst_points": worst,
         "sanity": sanity,
+        "image_offsets": drift,
     }
 
 

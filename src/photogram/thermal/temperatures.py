@@ -12,7 +12,7 @@ from __future__ import annotations
 import logging
 import os
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import cv2
@@ -24,6 +24,7 @@ from photogram.thermal.radiometric import RadiometricCalibration, RadiometricIma
 __all__ = [
     "PointTemperatures",
     "colour_map",
+    "per_image_offsets",
     "point_temperatures",
     "robust_point_statistics",
     "sample_bilinear",
@@ -108,6 +109,47 @@ def _grouped_median(v: np.ndarray, p: np.ndarray, count: np.ndarray) -> np.ndarr
     return out
 
 
+def per_image_offsets(samples: np.ndarray, obs_point: np.ndarray, obs_image: np.ndarray, num_points: int,
+                      iterations: int = 100, tolerance: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """Per-image offsets of the values: the least-squares fit of v_obs = m_point + o_image.
+
+    Raw counts of a microbolometer drift with the camera's own temperature and jump at each shutter
+    (non-uniformity) correction, so the same surface gives different counts in images taken minutes
+    apart; the offsets o_image measure that drift (gauge: mean offset 0). Solved by alternating the
+    two closed-form updates (block coordinate descent on the linear least squares; converges to its
+    minimum), vectorised with bincount.
+
+    Args:
+        samples: (M,) values (NaN left out).
+        obs_point: (M,) point index 0..P−1; obs_image: (M,) image id of each sample.
+        num_points: P.
+        iterations, tolerance: at most this many sweeps; stop when no offset moves by more than
+            ``tolerance`` times the spread of the samples.
+    Returns:
+        (image ids (I,), offsets (I,)) in the unit of the samples.
+    """
+    v = np.asarray(samples, dtype=np.float64)
+    keep = np.isfinite(v)
+    v, p, im = v[keep], np.asarray(obs_point)[keep], np.asarray(obs_image)[keep]
+    ids = np.unique(im)
+    col = np.searchsorted(ids, im)
+    offsets = np.zeros(len(ids))
+    if v.size == 0:
+        return ids, offsets
+    point_count = np.maximum(np.bincount(p, minlength=num_points), 1)
+    image_count = np.maximum(np.bincount(col, minlength=len(ids)), 1)
+    step_limit = tolerance * max(float(np.std(v)), 1e-12)
+    for _ in range(iterations):
+        means = np.bincount(p, weights=v - offsets[col], minlength=num_points) / point_count
+        new = np.bincount(col, weights=v - means[p], minlength=len(ids)) / image_count
+        new -= new.mean()
+        moved = float(np.max(np.abs(new - offsets)))
+        offsets = new
+        if moved < step_limit:
+            break
+    return ids, offsets
+
+
 @dataclass
 class PointTemperatures:
     """Temperatures of the points of one reconstruction.
@@ -123,6 +165,9 @@ class PointTemperatures:
         obs_xy: (M, 2) keypoint position of each observation (pixels).
         unit: unit of all values.
         images: image id -> file name of the images sampled.
+        image_offsets: image id -> offset of its values (:func:`per_image_offsets`, the raw-count drift).
+        median_corrected, std_corrected: (P,) per-point median and std of the samples after removing the
+            per-image offsets (the raw values stay in ``samples`` / ``median``).
     """
 
     point3d_ids: np.ndarray
@@ -137,6 +182,9 @@ class PointTemperatures:
     obs_xy: np.ndarray
     unit: str
     images: dict[int, str]
+    image_offsets: dict[int, float] = field(default_factory=dict)
+    median_corrected: np.ndarray | None = None
+    std_corrected: np.ndarray | None = None
 
 
 Reader = Callable[[Path], RadiometricImage]
@@ -184,9 +232,13 @@ def point_temperatures(reconstruction: Reconstruction, image_dir: str | os.PathL
         raise ValueError("the images hold values of different units: " +
                          "; ".join(f"{unit!r} (e.g. {name})" for unit, name in units.items()))
     stats = robust_point_statistics(samples, arrays.obs_point, len(arrays.points))
+    ids, offsets = per_image_offsets(samples, arrays.obs_point, obs_image_id, len(arrays.points))
+    by_image = dict(zip(ids.tolist(), offsets.tolist(), strict=True))
+    shift = np.array([by_image.get(int(i), 0.0) for i in obs_image_id]) if len(obs_image_id) else np.zeros(0)
+    corrected = robust_point_statistics(samples - shift, arrays.obs_point, len(arrays.points))
     return PointTemperatures(arrays.point3d_ids, arrays.points, stats["median"], stats["std"], stats["mad"],
                              stats["count"], samples, arrays.obs_point, obs_image_id, arrays.observations,
-                             next(iter(units), "counts"), names)
+                             next(iter(units), "counts"), names, by_image, corrected["median"], corrected["std"])
 
 
 def colour_map(values: np.ndarray, lo: float | None = None, hi: float | None = None,
@@ -219,14 +271,19 @@ def colour_map(values: np.ndarray, lo: float | None = None, hi: float | None = N
 def write_thermal_ply(path: str | os.PathLike, temperatures: PointTemperatures) -> None:
     """The points as PLY with a colour-mapped RGB (of the median) and the scalar fields
     ``temperature`` (median), ``temperature_std``, ``temperature_mad`` (float, in the unit named in
-    the header comment) and ``temperature_count`` (int). Points without a sample are written with
-    NaN statistics and count 0."""
+    the header comment), ``temperature_count`` (int) and, when the per-image offsets were estimated,
+    ``temperature_offset_corrected`` (the median after removing them; ``temperature`` stays the
+    measured value). Points without a sample are written with NaN statistics and count 0."""
     from photogram.io.ply import write_ply
 
     t = temperatures
-    write_ply(path, t.xyz.reshape(-1, 3), colour_map(t.median),
-              extra={"temperature": t.median.astype(np.float32), "temperature_std": t.std.astype(np.float32),
-                     "temperature_mad": t.mad.astype(np.float32), "temperature_count": t.count.astype(np.int32)},
+    extra = {"temperature": t.median.astype(np.float32), "temperature_std": t.std.astype(np.float32),
+             "temperature_mad": t.mad.astype(np.float32), "temperature_count": t.count.astype(np.int32)}
+    if t.median_corrected is not None:
+        extra["temperature_offset_corrected"] = t.median_corrected.astype(np.float32)
+    write_ply(path, t.xyz.reshape(-1, 3), colour_map(t.median), extra=extra,
               comments=[f"temperature unit: {t.unit}",
                         "temperature = median over the point's observations (bilinear samples of the radiometric "
-                        "images); temperature_std, temperature_mad: spread across views"])
+                        "images); temperature_std, temperature_mad: spread across views",
+                        "temperature_offset_corrected = the median after removing per-image offsets (drift of the "
+                        "raw values between images, fitted to the shared points)"])
