@@ -56,10 +56,11 @@ def _configs(args: argparse.Namespace):
     matching = MatchConfig(pairs="file" if pairs_file else getattr(args, "pairs", None) or "exhaustive",
                            sequential_window=getattr(args, "window", 10), pairs_file=pairs_file,
                            num_workers=getattr(args, "workers", 0), guided=getattr(args, "guided_matching", False),
-                           matching=MatchingOptions(ratio=getattr(args, "ratio", 0.8)))
+                           matching=MatchingOptions(ratio=getattr(args, "ratio", 0.8)), seed=getattr(args, "seed", 0))
     fixed = getattr(args, "fix_intrinsics", False) or (getattr(args, "camera", None) is not None
                                                        and not getattr(args, "refine_intrinsics", False))
-    mapper = dataclasses.replace(MapperOptions(), refine_focal=not fixed, refine_extra=not fixed)
+    mapper = dataclasses.replace(MapperOptions(), refine_focal=not fixed, refine_extra=not fixed,
+                                 seed=getattr(args, "seed", 0))
     return features, matching, mapper
 
 
@@ -364,6 +365,12 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
+    except KeyboardInterrupt:
+        # every image's features and every pair's matches are committed one transaction each: a re-run
+        # with the same options resumes where this one stopped
+        print(f"\nphotogram {args.command}: interrupted; the work done so far is kept, run the same command "
+              "again to resume", file=sys.stderr)
+        return 130
     except (ValueError, RuntimeError, OSError, KeyError) as err:
         print(f"photogram {args.command}: error: {err}", file=sys.stderr)
         return 1

@@ -88,6 +88,8 @@ class MatchConfig:
             (``guided_max_error`` pixels) of the pair's E or F, and add those matches to the inliers.
         matching: ratio test, mutual check.
         verification: two-view geometry options.
+        seed: RANSAC seed; each pair draws from its own generator seeded by (seed, id1, id2), so the
+            result of a pair does not depend on the order or the process it ran in.
     """
 
     pairs: str = "exhaustive"
@@ -98,6 +100,7 @@ class MatchConfig:
     num_workers: int = 0
     guided: bool = False
     guided_max_error: float = 2.0
+    seed: int = 0
 
 
 @dataclass
@@ -396,7 +399,8 @@ def _match_and_verify(pair: tuple[int, int], cameras: tuple[Camera, Camera]):
     config = _WORKER["config"]
     (k1, d1), (k2, d2) = _worker_load(pair[0]), _worker_load(pair[1])
     matches = match_descriptors(d1, d2, config.matching)
-    geometry = estimate_two_view_geometry(k1, k2, matches, cameras[0], cameras[1], config.verification)
+    rng = np.random.default_rng([config.seed, *pair])
+    geometry = estimate_two_view_geometry(k1, k2, matches, cameras[0], cameras[1], config.verification, rng)
     if config.guided and geometry.config in (TwoViewConfiguration.CALIBRATED, TwoViewConfiguration.UNCALIBRATED):
         F = (fundamental_from_relative_pose(geometry.cam2_from_cam1, cameras[0], cameras[1])
              if geometry.config == TwoViewConfiguration.CALIBRATED else geometry.F)

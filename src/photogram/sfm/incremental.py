@@ -55,6 +55,7 @@ class MapperOptions:
             ``small_model_images``); in between, a local adjustment of the new image and its
             ``local_ba_num_images - 1`` best-connected neighbours.
         min_model_images: a model needs this many images to be kept.
+        seed: seed of the RANSAC generators when no ``rng`` is given (same seed, same model, bit for bit).
         init_from_homography: a PLANAR pair (one homography explains its matches) may initialise a
             model, with the relative pose of the homography decomposition that the other views of the
             plane agree with (:func:`photogram.sfm.planar.initial_pair_geometry`); False: E-only
@@ -81,6 +82,7 @@ class MapperOptions:
     ba_intermediate_iterations: int = 15
     local_ba_num_images: int = 6
     init_from_homography: bool = True
+    seed: int = 0
 
 
 @dataclass
@@ -105,6 +107,7 @@ class _Model:
         self.index_of = {int(i): k for k, i in enumerate(tracks.image_ids)}
         self.track_point = np.full(tracks.num_tracks, INVALID_POINT3D_ID, dtype=np.int64)
         self.order: list[int] = []  # image ids in the order they were registered
+        self.priors = None  # position priors of the global adjustments (photogram.geo.PositionPriors)
 
     # -- helpers -------------------------------------------------------------------------------
     def image_tracks(self, image_id: int) -> np.ndarray:
@@ -126,7 +129,8 @@ class _Model:
 def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
                         geometries: dict[tuple[int, int], TwoViewGeometry],
                         options: MapperOptions | None = None,
-                        rng: np.random.Generator | None = None) -> tuple[list[Reconstruction], MappingReport]:
+                        rng: np.random.Generator | None = None,
+                        position_priors=None) -> tuple[list[Reconstruction], MappingReport]:
     """Reconstruct as many images as possible, in one or several models.
 
     Args:
@@ -135,11 +139,15 @@ def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
         geometries: verified pairs (id1 < id2) with their inlier matches and relative poses.
         options: mapper options.
         rng: seeded generator for the RANSAC steps (default seed 0).
+        position_priors: :class:`photogram.geo.PositionPriors` (GPS): once a model's registered images
+            with priors constrain a similarity, each global adjustment maps it onto them and adds their
+            prior residuals (:func:`photogram.ba.reconstruction.adjust_reconstruction`); such models
+            come out in the priors' metric frame.
     Returns:
         (models, largest first; report of registered / unregistered images with reasons).
     """
     options = options or MapperOptions()
-    rng = rng if rng is not None else np.random.default_rng(0)
+    rng = rng if rng is not None else np.random.default_rng(options.seed)
     _fill_triangulation_angles(cameras, images, geometries)
     image_ids = np.array(sorted(images), dtype=np.int64)
     tracks = build_tracks(image_ids, np.array([len(images[int(i)].keypoints) for i in image_ids]),
@@ -159,6 +167,7 @@ def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
                 break
         if model is None:
             break
+        model.priors = position_priors
         _grow(model, available, options, rng)
         registered = model.rec.registered_image_ids()
         if len(registered) >= options.min_model_images:
@@ -397,7 +406,7 @@ def _adjust(model: _Model, options: MapperOptions, fixed_gauge: bool, final: boo
     iterations = options.ba_max_iterations if final else options.ba_intermediate_iterations
     adjust_reconstruction(model.rec, BundleOptions(loss=options.ba_loss, max_iterations=iterations),
                           refine_focal=options.refine_focal, refine_principal_point=options.refine_principal_point,
-                          refine_extra=options.refine_extra, fix_gauge=fixed_gauge)
+                          refine_extra=options.refine_extra, fix_gauge=fixed_gauge, position_priors=model.priors)
 
 
 @njit(cache=True)
