@@ -287,6 +287,8 @@ def build_parser() -> argparse.ArgumentParser:
         add_thermal_arguments(p)
 
     def verbosity_options(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--seed", type=int, default=0,
+                       help="RANSAC seed (default 0): the same seed and input give byte-identical models")
         p.add_argument("--quiet", action="store_true", help="no progress bars or log")
         p.add_argument("--verbose", action="store_true", help="debug log (every image and pair)")
 
