@@ -34,17 +34,15 @@ from photogram.datasets.strecha import shared_data_dir
 from photogram.dense.stereo import (
     StereoOptions,
     compute_disparity,
+    disparity_errors,
     disparity_range_from_matches,
-    fill_invalid_disparity,
 )
 
 
 def score(disparity: np.ndarray, truth: np.ndarray) -> dict[str, float]:
     """bad-2.0 (share), MAE (px) on ground-truth pixels after filling, and the density before filling."""
-    known = truth > 0
-    density = float(np.mean(np.isfinite(disparity[known])))
-    err = np.abs(fill_invalid_disparity(disparity)[known] - truth[known])
-    return {"bad2": float(np.mean(err > 2.0)), "mae": float(np.mean(err)), "density": density}
+    errors = disparity_errors(disparity, truth, 2.0)
+    return {"bad2": errors["bad"], "mae": errors["mae"], "density": errors["density"]}
 
 
 def opencv_default(left: np.ndarray, right: np.ndarray) -> np.ndarray:

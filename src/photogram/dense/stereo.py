@@ -40,6 +40,7 @@ __all__ = [
     "StereoOptions",
     "compute_disparity",
     "depth_from_disparity",
+    "disparity_errors",
     "disparity_range_from_matches",
     "fill_invalid_disparity",
     "left_right_check",
@@ -397,6 +398,25 @@ def fill_invalid_disparity(disparity: np.ndarray) -> np.ndarray:
     fill = np.minimum(left_val, right_val)
     out = np.where(valid, d, fill)
     return np.where(np.isfinite(out), out, 0.0).astype(np.float32)
+
+
+def disparity_errors(disparity: np.ndarray, truth: np.ndarray, threshold: float = 2.0) -> dict[str, float]:
+    """Middlebury-style scores of a disparity map against ground truth (pixels with truth > 0 count).
+
+    Invalid (NaN) pixels are first filled by :func:`fill_invalid_disparity` (KITTI's convention), so a
+    method is not rewarded for leaving hard pixels out.
+
+    Returns:
+        {"bad": share of pixels with |d - d_gt| > threshold, "mae": mean |d - d_gt| (px), "density":
+        share of those pixels that were valid before filling}.
+    """
+    truth = np.asarray(truth, dtype=np.float32)
+    known = truth > 0
+    if not np.any(known):
+        raise ValueError("disparity_errors: the ground truth has no pixel > 0")
+    density = float(np.mean(np.isfinite(np.asarray(disparity)[known])))
+    err = np.abs(fill_invalid_disparity(disparity)[known] - truth[known])
+    return {"bad": float(np.mean(err > threshold)), "mae": float(np.mean(err)), "density": density}
 
 
 def disparity_range_from_matches(left: np.ndarray, right: np.ndarray, margin: float = 0.15,
