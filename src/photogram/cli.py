@@ -7,7 +7,8 @@ import importlib
 import sys
 
 # modules of photogram.commands, each with register(commands); one line per command family
-COMMAND_MODULES: tuple[str, ...] = ("calibrate", "undistort", "homography", "mosaic", "report", "dense")
+COMMAND_MODULES: tuple[str, ...] = ("calibrate", "undistort", "homography", "mosaic", "report", "dense",
+                                    "georegister")
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -151,14 +152,15 @@ def _cmd_reconstruct(args: argparse.Namespace) -> int:
     features, matching, mapper = _configs(args)
     with Workspace(args.output) as ws:
         start = time.perf_counter()
-        report = run_features(ws, args.images, features)
+        report = run_features(ws, args.images, features, gps_accuracy=_gps_accuracy(args))
         timings["features"] = time.perf_counter() - start
         start = time.perf_counter()
         run_matching(ws, matching)
         timings["matching"] = time.perf_counter() - start
         start = time.perf_counter()
         _, route_mapper = mapping_route(ws, args.intrinsics, args.camera)
-        models, mapping = run_mapping(ws, mapper, image_dir=args.images, mapper=route_mapper)
+        models, mapping = run_mapping(ws, mapper, image_dir=args.images, mapper=route_mapper,
+                                      gps_priors=not args.no_gps_priors)
         timings["mapping"] = time.perf_counter() - start
         thermal_lines: list[str] = []
         if features.thermal is not None and models:  # per-point temperatures, reports/thermal.json
@@ -200,7 +202,7 @@ def _cmd_features(args: argparse.Namespace) -> int:
 
     _logging(args, args.output)
     with Workspace(args.output) as ws:
-        report = run_features(ws, args.images, _configs(args)[0])
+        report = run_features(ws, args.images, _configs(args)[0], gps_accuracy=_gps_accuracy(args))
     print(f"photogram features: {report.processed} images processed, {report.skipped} already done, "
           f"{len(report.failed)} skipped, {report.seconds:.1f} s")
     for name, reason in sorted(report.failed.items()):
@@ -226,7 +228,8 @@ def _cmd_map(args: argparse.Namespace) -> int:
 
     _logging(args, args.workspace)
     with Workspace(args.workspace) as ws:
-        models, mapping = run_mapping(ws, _configs(args)[2], image_dir=args.images)
+        models, mapping = run_mapping(ws, _configs(args)[2], image_dir=args.images,
+                                      gps_priors=not args.no_gps_priors)
         names = {i: r.name for i, r in ws.db.images().items()}
     _print_models(models, mapping, args.workspace, names)
     return 0 if models else 1
@@ -285,6 +288,9 @@ def build_parser() -> argparse.ArgumentParser:
         from photogram.thermal.options import add_thermal_arguments
 
         add_thermal_arguments(p)
+        p.add_argument("--gps-accuracy", default=None, metavar="S|H,V|E,N,U",
+                       help="GPS standard deviation in metres of the EXIF positions (pose priors): one value, "
+                            "horizontal,vertical or east,north,up (default 2,2,4)")
 
     def verbosity_options(p: argparse.ArgumentParser) -> None:
         p.add_argument("--seed", type=int, default=0,
@@ -295,10 +301,17 @@ def build_parser() -> argparse.ArgumentParser:
     def workers_option(p: argparse.ArgumentParser) -> None:
         p.add_argument("--workers", type=int, default=0,
                        help="feature extraction and matching processes (0: one per core)")
+        p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="run extraction and matching on this Dask scheduler (tcp://host:8786; the workers "
+                            "need photogram and the same paths)")
+        p.add_argument("--dask-local", type=int, default=None, metavar="N",
+                       help="run extraction and matching on a local Dask cluster of N worker processes")
 
     def match_options(p: argparse.ArgumentParser) -> None:
-        p.add_argument("--pairs", choices=("exhaustive", "sequential"), default=None,
-                       help="pair pattern (default: exhaustive for a folder, sequential for a video)")
+        p.add_argument("--pairs", type=_pair_spec, default=None,
+                       help="pair pattern: exhaustive, sequential[:W], gps:K[:RADIUS_M] (K nearest by GPS), "
+                            "retrieval:K (visual words), or a '+' union such as gps:8+retrieval:5 (default: "
+                            "exhaustive for a folder, sequential for a video)")
         p.add_argument("--window", type=int, default=10, help="sequential matching window")
         p.add_argument("--ratio", type=float, default=0.8, help="Lowe's ratio test threshold (default 0.8)")
         p.add_argument("--pairs-file", default=None, help="match only these image-name pairs (one pair per line)")
@@ -321,6 +334,8 @@ def build_parser() -> argparse.ArgumentParser:
     match_options(rec)
     workers_option(rec)
     rec.add_argument("--refine-intrinsics", action="store_true", help="refine a known camera in bundle adjustment")
+    rec.add_argument("--no-gps-priors", action="store_true",
+                     help="map without the EXIF GPS priors (the model is still georegistered to them by a Sim3)")
     rec.add_argument("--no-report", action="store_true", help="do not write WORKSPACE/report.html at the end")
     rec.add_argument("--intrinsics", choices=("auto", "unknown", "exif"), default="auto",
                      help="unknown: projective reconstruction + auto-calibration + self-calibrating BA; exif: EXIF (or "
@@ -349,6 +364,7 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument("workspace")
     mp.add_argument("--images", default=None, help="image folder for point colours (default: the features stage's)")
     mp.add_argument("--fix-intrinsics", action="store_true", help="keep the cameras' intrinsics fixed")
+    mp.add_argument("--no-gps-priors", action="store_true", help="map without the EXIF GPS priors")
     verbosity_options(mp)
     mp.set_defaults(func=_cmd_map)
 
@@ -363,10 +379,32 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _pair_spec(text: str) -> str:
+    from photogram.features.pairs import parse_pair_spec
+
+    try:
+        parse_pair_spec(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+    return text
+
+
+def _gps_accuracy(args: argparse.Namespace):
+    from photogram.geo import parse_gps_accuracy
+
+    return parse_gps_accuracy(getattr(args, "gps_accuracy", None))
+
+
 def main(argv: list[str] | None = None) -> int:
+    import contextlib
+
     args = build_parser().parse_args(argv)
     try:
-        return int(args.func(args))
+        from photogram.executor import executor_from_options, use_executor
+
+        executor = executor_from_options(getattr(args, "scheduler", None), getattr(args, "dask_local", None))
+        with executor or contextlib.nullcontext(), use_executor(executor):
+            return int(args.func(args))
     except KeyboardInterrupt:
         # every image's features and every pair's matches are committed one transaction each: a re-run
         # with the same options resumes where this one stopped

@@ -10,19 +10,16 @@ from __future__ import annotations
 
 import itertools
 import logging
-import multiprocessing
-import os
 import shutil
 import time
 import warnings
-from collections.abc import Iterable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from photogram.camera import Camera, camera_model
+from photogram.executor import Executor, resolve_executor
 from photogram.features.guided import guided_matches
 from photogram.features.harris import HarrisOptions, extract_harris
 from photogram.features.matching import MatchingOptions, match_descriptors
@@ -79,7 +76,8 @@ class MatchConfig:
     """Pair selection, matching and verification.
 
     Attributes:
-        pairs: "exhaustive", "sequential" or "file".
+        pairs: "exhaustive", "sequential", "file", "gps:K[:R]" (K nearest by GPS, within R metres),
+            "retrieval:K" (K most similar by visual words), or a "+"-joined union (:func:`image_pairs`).
         sequential_window: with "sequential", each image is matched with the next this many.
         pairs_file: with "file", a text file of image-name pairs, one pair per line (COLMAP's
             match_list format: ``name1 name2``; ``#`` comments).
@@ -246,11 +244,16 @@ def _thermal_feature_config(paths: list[Path], config: FeatureConfig) -> Feature
     return config
 
 
-def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureConfig | None = None) -> StageReport:
+def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureConfig | None = None,
+                 executor: Executor | None = None,
+                 gps_accuracy: tuple[float, float, float] | None = None) -> StageReport:
     """Detect and describe features of every image of ``image_dir`` into the workspace database.
 
-    Images are read and described in ``config.num_workers`` processes (0: one per core) and written
-    here, one transaction per image, as they finish; images that already have keypoints are skipped.
+    Images are read and described by ``executor`` (default: ``config.num_workers`` local processes, 0:
+    one per core; see :mod:`photogram.executor`) and written here, one transaction per image, in image
+    order as they finish; images that already have keypoints are skipped. The EXIF GPS position of each
+    image that has one becomes its pose prior (:func:`photogram.geo.store_gps_priors`, covariance from
+    ``gps_accuracy`` (σ east, north, up in metres), default :data:`photogram.geo.DEFAULT_GPS_ACCURACY`).
     A changed config recomputes the features and drops the matches (see :func:`_begin_stage`).
     Unreadable images are skipped with a warning naming the file and the reason.
     """
@@ -308,22 +311,17 @@ def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureCon
         report.processed += 1
         logger.debug("features: %s: %d keypoints", name, len(keypoints))
 
-    workers = min(config.num_workers or (os.cpu_count() or 1), max(len(todo), 1))
-    results: Iterable
-    if workers <= 1:
-        _feature_worker_init(config, False)
-        results = map(_extract_image, todo)
-        pool = None
-    else:
-        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_feature_worker_init, initargs=(config, True))
-        results = pool.map(_extract_image, todo)
+    runner = resolve_executor(executor, config.num_workers, len(todo))
+    results = runner.map(_extract_image, todo, initializer=_feature_worker_init, initargs=(config, runner.parallel))
     try:
         for result in progress(results, total=len(todo), desc="features", unit="img"):
             store(*result)
     finally:
-        if pool is not None:
-            pool.shutdown(cancel_futures=True)
+        getattr(results, "close", lambda: None)()  # stops a pool whose results were not all consumed
+    if db.images():
+        from photogram.geo import DEFAULT_GPS_ACCURACY, store_gps_priors
+
+        store_gps_priors(db, image_dir, gps_accuracy or DEFAULT_GPS_ACCURACY)
     if report.processed + report.skipped == 0:
         raise ValueError(f"{image_dir}: no readable image ({len(report.failed)} unreadable)")
     report.seconds = time.perf_counter() - start
@@ -335,13 +333,29 @@ def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureCon
     return report
 
 
-def image_pairs(images: dict[int, str], config: MatchConfig) -> list[tuple[int, int]]:
+def image_pairs(images: dict[int, str], config: MatchConfig, db=None) -> list[tuple[int, int]]:
     """The pairs to match (id1 < id2): exhaustive, each image with the next ``sequential_window`` (in
-    name order), or the pairs listed in ``pairs_file``.
+    name order), the pairs listed in ``pairs_file``, GPS neighbours (``gps:K[:R]``), retrieval
+    (``retrieval:K``), or a ``+``-joined union of these (see :mod:`photogram.features.pairs`).
 
     Args:
         images: image id -> name.
+        db: the workspace database (GPS priors, descriptors), for ``gps`` and ``retrieval``.
     """
+    from photogram.features.pairs import parse_pair_spec, select_pairs
+
+    spec = parse_pair_spec(config.pairs)
+    if len(spec) > 1 or spec[0][0] in ("gps", "retrieval") or spec[0][1]:
+        from dataclasses import replace
+
+        pairs: set[tuple[int, int]] = set()
+        for kind, args in spec:
+            if kind in ("gps", "retrieval"):
+                pairs |= select_pairs(images, kind, args, db)
+            else:
+                window = int(args[0]) if kind == "sequential" and args else config.sequential_window
+                pairs |= set(image_pairs(images, replace(config, pairs=kind, sequential_window=window)))
+        return sorted(pairs)
     ids = sorted(images, key=lambda i: images[i])
     if config.pairs == "exhaustive":
         return sorted((min(a, b), max(a, b)) for a, b in itertools.combinations(ids, 2))
@@ -413,8 +427,10 @@ def _match_and_verify(pair: tuple[int, int], cameras: tuple[Camera, Camera]):
     return pair, matches, geometry
 
 
-def run_matching(workspace: Workspace, config: MatchConfig | None = None) -> StageReport:
-    """Match the selected pairs and verify each geometrically; both are stored per pair.
+def run_matching(workspace: Workspace, config: MatchConfig | None = None,
+                 executor: Executor | None = None) -> StageReport:
+    """Match the selected pairs and verify each geometrically; both are stored per pair, in pair order
+    as they finish (``executor``: where the pairs run, default ``config.num_workers`` local processes).
 
     Pairs already verified are skipped; a changed config recomputes every pair (see :func:`_begin_stage`).
     """
@@ -427,7 +443,7 @@ def run_matching(workspace: Workspace, config: MatchConfig | None = None) -> Sta
     images = db.images()
     cameras = db.cameras()
     todo = []
-    for id1, id2 in image_pairs({i: r.name for i, r in images.items()}, config):
+    for id1, id2 in image_pairs({i: r.name for i, r in images.items()}, config, db):
         if db.has_two_view_geometry(id1, id2):
             report.skipped += 1
         else:
@@ -441,20 +457,16 @@ def run_matching(workspace: Workspace, config: MatchConfig | None = None) -> Sta
         logger.debug("matching: %d-%d: %d matches, %d inliers (%s)", pair[0], pair[1], len(matches),
                      geometry.num_inliers, geometry.config.name)
 
-    workers = config.num_workers or (os.cpu_count() or 1)
-    pair_cameras = {p: (cameras[images[p[0]].camera_id], cameras[images[p[1]].camera_id]) for p in todo}
-    if workers <= 1 or len(todo) < 4:
-        _worker_init(str(db.path), config)
-        for pair in progress(todo, total=len(todo), desc="matching", unit="pair"):
-            store(*_match_and_verify(pair, pair_cameras[pair]))
-    else:
-        # each process reads the (committed) features itself; results come back here to be written
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(workers, mp_context=context, initializer=_worker_init,
-                                 initargs=(str(db.path), config, 1)) as pool:
-            results = pool.map(_match_and_verify, todo, [pair_cameras[p] for p in todo], chunksize=4)
-            for result in progress(results, total=len(todo), desc="matching", unit="pair"):
-                store(*result)
+    pair_cameras = [(cameras[images[p[0]].camera_id], cameras[images[p[1]].camera_id]) for p in todo]
+    # each worker reads the (committed) features itself; results come back here to be written
+    runner = resolve_executor(executor, config.num_workers, len(todo), min_parallel=4)
+    results = runner.map(_match_and_verify, todo, pair_cameras, initializer=_worker_init,
+                         initargs=(str(db.path), config, 1 if runner.parallel else None), chunksize=4)
+    try:
+        for result in progress(results, total=len(todo), desc="matching", unit="pair"):
+            store(*result)
+    finally:
+        getattr(results, "close", lambda: None)()
     report.seconds = time.perf_counter() - start
     logger.info("matching: %d pairs matched and verified, %d already done, %.1f s", report.processed,
                 report.skipped, report.seconds)
@@ -464,11 +476,16 @@ def run_matching(workspace: Workspace, config: MatchConfig | None = None) -> Sta
 
 
 def run_mapping(workspace: Workspace, options: MapperOptions | None = None, write_models: bool = True,
-                image_dir: str | Path | None = None, mapper=None) -> tuple[list[Reconstruction], MappingReport]:
+                image_dir: str | Path | None = None, mapper=None,
+                gps_priors: bool = True) -> tuple[list[Reconstruction], MappingReport]:
     """Incremental mapping from the database; models are written to ``sparse/<k>/`` with a PLY cloud
     (points coloured from the images in ``image_dir`` when given). ``mapper`` replaces
     :func:`incremental_mapping` (same signature), e.g. :func:`photogram.sfm.projective.uncalibrated_mapper`;
-    a report with ``summary()`` is written into the mapping report."""
+    a report with ``summary()`` is written into the mapping report. With pose priors in the database
+    (EXIF GPS), the calibrated mapper adjusts with them (unless ``gps_priors`` is False) and every model
+    is georeferenced (:func:`photogram.georef.georeference_models`, a robust Sim3 when it was not
+    adjusted with them): written in the local ENU frame in metres, with
+    ``georeference.json`` (GPS residuals, outliers) and ``cameras_geo.csv`` (WGS84, UTM) beside it."""
     options = options or MapperOptions()
     start = time.perf_counter()
     if image_dir is None:  # the folder the features stage read, when it recorded one
@@ -480,7 +497,15 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
                               db.read_keypoints(image_id)[:, :2].astype(np.float64))
               for image_id, record in db.images().items() if db.has_keypoints(image_id)}
     geometries = db.all_two_view_geometries()
-    models, report = (mapper or incremental_mapping)(cameras, images, geometries, options)
+    from photogram.geo import read_position_priors
+
+    priors = read_position_priors(db)
+    with_priors = {"position_priors": priors} if gps_priors and priors is not None and mapper is None else {}
+    models, report = (mapper or incremental_mapping)(cameras, images, geometries, options, **with_priors)
+    if priors is not None:
+        from photogram.georef import georeference_models, write_georeference
+
+        georeferenced = georeference_models(models, priors, bool(with_priors))
     if write_models:
         from photogram.io.colmap_model import write_model
         from photogram.io.ply import write_ply
@@ -497,6 +522,8 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
                 rec.set_point_colors(pixels)
             folder = workspace.sparse_dir(k)
             write_model(rec, folder)
+            if priors is not None:
+                write_georeference(folder, rec, priors.frame, *georeferenced[k])
             points = np.array([p.xyz for p in rec.points3d.values()]).reshape(-1, 3)
             colors = np.array([p.color for p in rec.points3d.values()], dtype=np.uint8).reshape(-1, 3)
             write_ply(folder / "points3D.ply", points, colors)

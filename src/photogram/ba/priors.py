@@ -25,6 +25,20 @@ def sqrt_information(covariance: np.ndarray, size: int = 3) -> np.ndarray:
     return chol.T
 
 
+def sqrt_information_batch(covariances: np.ndarray) -> np.ndarray:
+    """(Q, n, n) L with LᵀL = Σ⁻¹ for each of the (Q, n, n) symmetric positive definite covariances."""
+    cov = np.asarray(covariances, dtype=np.float64)
+    if cov.ndim != 3 or cov.shape[1] != cov.shape[2]:
+        raise ValueError(f"covariances must have shape (Q, n, n), got {cov.shape}")
+    if not np.allclose(cov, np.swapaxes(cov, 1, 2)):
+        raise ValueError("a prior covariance must be symmetric")
+    try:
+        chol = np.linalg.cholesky(np.linalg.inv(cov))
+    except np.linalg.LinAlgError as err:
+        raise ValueError("a prior covariance must be positive definite") from err
+    return np.swapaxes(chol, 1, 2)
+
+
 def position_prior_terms(rotations: np.ndarray, translations: np.ndarray, prior_image: np.ndarray,
                          prior_center: np.ndarray, prior_sqrt_information: np.ndarray,
                          jacobians: bool = True) -> tuple[np.ndarray, np.ndarray | None]:

@@ -15,7 +15,8 @@ from photogram.scene.reconstruction import Reconstruction
 def adjust_reconstruction(reconstruction: Reconstruction, options: BundleOptions | None = None,
                           refine_focal: bool = True, refine_principal_point: bool = False,
                           refine_extra: bool = True, fixed_image_ids: Iterable[int] = (),
-                          fix_gauge: bool = True, local_image_ids: Iterable[int] | None = None) -> BundleSummary:
+                          fix_gauge: bool = True, local_image_ids: Iterable[int] | None = None,
+                          position_priors=None) -> BundleSummary:
     """Adjust the registered images, the points and (optionally) the intrinsics, in place.
 
     Args:
@@ -28,7 +29,19 @@ def adjust_reconstruction(reconstruction: Reconstruction, options: BundleOptions
         local_image_ids: a local adjustment (COLMAP's local BA): only these images' poses and the
             points they see are optimised; the other images observing those points take part with
             fixed poses, and the intrinsics are held fixed.
+        position_priors: :class:`photogram.geo.PositionPriors` (e.g. GPS), used in a global adjustment
+            when the registered images with a prior constrain a similarity
+            (:func:`photogram.georef.priors_apply`): the model is first mapped onto them
+            (:func:`photogram.georef.align_to_priors`, robust Sim3), then each such image gets a
+            position prior residual with the priors' covariance and ``priors.loss`` (default: the
+            options' ``prior_loss``), and the gauge is left to the priors.
     """
+    if position_priors is not None and local_image_ids is None:
+        from photogram.georef import align_to_priors, priors_apply
+
+        if priors_apply(reconstruction, position_priors) and align_to_priors(reconstruction, position_priors):
+            return _adjust_with_priors(reconstruction, options, position_priors, refine_focal, refine_principal_point,
+                                       refine_extra, fixed_image_ids)
     a = reconstruction.to_arrays()
     if len(a.image_ids) == 0 or len(a.points) == 0:
         raise ValueError("adjust_reconstruction: nothing to adjust (no registered image or no point)")
@@ -51,6 +64,40 @@ def adjust_reconstruction(reconstruction: Reconstruction, options: BundleOptions
             problem.fixed_pose[k] = True
     if fix_gauge and not fixed:
         problem.fix_gauge()
+    summary = bundle_adjust(problem, options)
+    for k, image_id in enumerate(a.image_ids):
+        reconstruction.images[int(image_id)].cam_from_world = Rigid3(problem.rotations[k], problem.translations[k])
+    for k, point_id in enumerate(a.point3d_ids):
+        reconstruction.points3d[int(point_id)].xyz = problem.points[k].copy()
+    for camera, adjusted in zip(a.cameras, problem.cameras, strict=True):
+        camera.params = adjusted.params.copy()
+    return summary
+
+
+def _adjust_with_priors(reconstruction, options, priors, refine_focal, refine_principal_point, refine_extra,
+                        fixed_image_ids) -> BundleSummary:
+    """A global adjustment with position priors on every registered image that has one (see
+    :func:`adjust_reconstruction`); the priors fix the gauge."""
+    import dataclasses
+
+    from photogram.ba.priors import sqrt_information_batch
+
+    a = reconstruction.to_arrays()
+    fixed_groups = {g for g, refine in (("focal", refine_focal), ("principal_point", refine_principal_point),
+                                        ("extra", refine_extra)) if not refine}
+    problem = BundleProblem(a.cameras, a.image_camera, a.rotations, a.translations, a.points, a.obs_image,
+                            a.obs_point, a.observations, fixed_intrinsics=[set(fixed_groups) for _ in a.cameras])
+    index = priors.lookup(a.image_ids)
+    has = np.flatnonzero(index >= 0)
+    problem.prior_image = has.astype(np.int64)
+    problem.prior_center = priors.centers[index[has]].copy()
+    problem.prior_sqrt_information = sqrt_information_batch(priors.covariances[index[has]])
+    fixed = {int(i) for i in fixed_image_ids}
+    problem.fixed_pose[np.isin(a.image_ids, list(fixed))] = True
+    loss = getattr(priors, "loss", None)
+    options = options or BundleOptions()
+    if loss is not None:
+        options = dataclasses.replace(options, prior_loss=loss)
     summary = bundle_adjust(problem, options)
     for k, image_id in enumerate(a.image_ids):
         reconstruction.images[int(image_id)].cam_from_world = Rigid3(problem.rotations[k], problem.translations[k])

@@ -337,6 +337,9 @@ class ExifInfo:
         gps_altitude: metres above sea level (negative below, from GPSAltitudeRef).
         datetime_original: DateTimeOriginal as written ("YYYY:MM:DD HH:MM:SS"), with the sub-second
             field appended after a "." when present.
+        gimbal_yaw_deg, gimbal_pitch_deg, gimbal_roll_deg: camera gimbal angles in degrees from the
+            XMP packet drones write (DJI ``drone-dji:GimbalYawDegree`` etc.: yaw clockwise from north,
+            pitch −90 looking straight down), when present.
     """
 
     make: str | None = None
@@ -353,6 +356,9 @@ class ExifInfo:
     gps_longitude: float | None = None
     gps_altitude: float | None = None
     datetime_original: str | None = None
+    gimbal_yaw_deg: float | None = None
+    gimbal_pitch_deg: float | None = None
+    gimbal_roll_deg: float | None = None
 
     @property
     def has_gps(self) -> bool:
@@ -416,6 +422,23 @@ def _dms_to_degrees(value: object, ref: object) -> float | None:
     return -abs(degrees) if ref_str in ("S", "W") else degrees
 
 
+_XMP_GIMBAL = re.compile(rb"drone-dji:Gimbal(Yaw|Pitch|Roll)Degree\s*(?:=\s*\"|>)\s*([-+0-9.eE]+)")
+
+
+def _xmp_gimbal(xmp: object) -> dict[str, float]:
+    """Gimbal angles (degrees) of a DJI-style XMP packet, attribute or element form."""
+    if isinstance(xmp, str):
+        xmp = xmp.encode("utf-8", "replace")
+    if not isinstance(xmp, bytes):
+        return {}
+    out = {}
+    for axis, value in _XMP_GIMBAL.findall(xmp):
+        number = _as_float(value.decode("ascii", "replace"))
+        if number is not None:
+            out[f"gimbal_{axis.decode().lower()}_deg"] = number
+    return out
+
+
 def _positive(value: float | None) -> float | None:
     return value if value is not None and value > 0 else None
 
@@ -449,6 +472,7 @@ def read_exif(path: PathLike) -> ExifInfo:
                     ifd0 = dict(exif)
                     exif_ifd = dict(exif.get_ifd(_TAG_EXIF_IFD))
                     gps_ifd = dict(exif.get_ifd(_TAG_GPS_IFD))
+                    gimbal = _xmp_gimbal(im.info.get("xmp") or im.info.get("XML:com.adobe.xmp"))
                 except Exception as err:  # a broken EXIF block must not lose the image
                     broken = err
     except UnidentifiedImageError as err:
@@ -492,6 +516,7 @@ def read_exif(path: PathLike) -> ExifInfo:
         gps_longitude=_dms_to_degrees(gps_ifd.get(_GPS_LON), gps_ifd.get(_GPS_LON_REF)),
         gps_altitude=altitude,
         datetime_original=dt,
+        **gimbal,
     )
 
 
