@@ -35,10 +35,10 @@ import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from photogram.camera import Camera, camera_model
+from photogram.io.opencv_storage import read_opencv_storage, storage_numbers
 from photogram.io.strecha import read_strecha_camera
 
 __all__ = [
@@ -199,30 +199,6 @@ _HEIGHT_KEYS = ("image_height", "imageheight", "height", "img_height", "image_h"
 _SIZE_KEYS = ("image_size", "imagesize", "size", "resolution")
 
 
-def _fs_numbers(node: cv2.FileNode) -> np.ndarray | None:
-    """A FileStorage node as a float array: an opencv-matrix, a sequence of numbers or one number."""
-    if node.isMap():
-        try:
-            mat = node.mat()
-        except cv2.error:
-            return None
-        if mat is None:  # an empty matrix (rows: 0) reads back as None
-            rows = node.getNode("rows")
-            return np.zeros(0) if not rows.empty() and rows.real() == 0 else None
-        return np.asarray(mat, dtype=np.float64)
-    if node.isSeq():
-        values = []
-        for i in range(node.size()):
-            item = node.at(i)
-            if not (item.isReal() or item.isInt()):
-                return None
-            values.append(item.real())
-        return np.array(values, dtype=np.float64)
-    if node.isReal() or node.isInt():
-        return np.array([node.real()])
-    return None
-
-
 def read_opencv_camera(
     path: PathLike,
     width: int | None = None,
@@ -261,59 +237,49 @@ def read_opencv_camera(
     """
     path = Path(path)
     _check_size_args(width, height, path)
-    text = _read_text(path)
-    try:
-        fs = cv2.FileStorage(text, cv2.FILE_STORAGE_READ | cv2.FILE_STORAGE_MEMORY)
-    except (cv2.error, SystemError) as err:
-        cause = err.__cause__ if isinstance(err, SystemError) and err.__cause__ is not None else err
-        raise ValueError(f"{path}: not a valid OpenCV FileStorage file: {str(cause).strip()}") from None
-    try:
-        if not fs.isOpened():
-            raise ValueError(f"{path}: not a valid OpenCV FileStorage file")
-        keys = {k.lower(): k for k in fs.root().keys()}
+    values = read_opencv_storage(path, _read_text(path))
+    keys = {str(k).lower(): k for k in values}
 
-        def find(candidates: tuple[str, ...], explicit: str | None) -> str | None:
-            if explicit is not None:
-                if explicit.lower() not in keys:
-                    raise ValueError(f"{path}: no key {explicit!r}; the file has {sorted(keys.values())}")
-                return keys[explicit.lower()]
-            return next((keys[c] for c in candidates if c in keys), None)
+    def find(candidates: tuple[str, ...], explicit: str | None) -> str | None:
+        if explicit is not None:
+            if explicit.lower() not in keys:
+                raise ValueError(f"{path}: no key {explicit!r}; the file has {sorted(map(str, keys.values()))}")
+            return keys[explicit.lower()]
+        return next((keys[c] for c in candidates if c in keys), None)
 
-        k_name = find(_MATRIX_KEYS, matrix_key)
-        if k_name is None:
-            raise ValueError(f"{path}: no camera matrix (looked for {', '.join(_MATRIX_KEYS)}); "
-                             f"the file has keys {sorted(keys.values())}")
-        K = _fs_numbers(fs.getNode(k_name))
-        if K is None or K.size != 9:
-            raise ValueError(f"{path}: '{k_name}' must be a 3x3 matrix, got "
-                             f"{'no numbers' if K is None else f'{K.size} values'}")
-        K = K.reshape(3, 3)
-        if dist_key is None and k_name[-1:].isdigit() and f"d{k_name[-1]}" in keys:
-            d_name = keys[f"d{k_name[-1]}"]
-        else:
-            d_name = find(_DIST_KEYS, dist_key)
-        dist = np.zeros(0)
-        if d_name is not None:
-            values = _fs_numbers(fs.getNode(d_name))
-            if values is None:
-                raise ValueError(f"{path}: '{d_name}' must be a vector of numbers")
-            dist = values.ravel()
-        file_w = file_h = None
-        w_name, h_name = find(_WIDTH_KEYS, None), find(_HEIGHT_KEYS, None)
-        if w_name is not None and h_name is not None:
-            w_val, h_val = _fs_numbers(fs.getNode(w_name)), _fs_numbers(fs.getNode(h_name))
-            if w_val is None or h_val is None or w_val.size != 1 or h_val.size != 1:
-                raise ValueError(f"{path}: '{w_name}' and '{h_name}' must be numbers")
-            file_w, file_h = w_val[0], h_val[0]
-        else:
-            s_name = find(_SIZE_KEYS, None)
-            if s_name is not None:
-                size = _fs_numbers(fs.getNode(s_name))
-                if size is None or size.size != 2:
-                    raise ValueError(f"{path}: '{s_name}' must be [width, height]")
-                file_w, file_h = size.ravel()
-    finally:
-        fs.release()
+    k_name = find(_MATRIX_KEYS, matrix_key)
+    if k_name is None:
+        raise ValueError(f"{path}: no camera matrix (looked for {', '.join(_MATRIX_KEYS)}); "
+                         f"the file has keys {sorted(map(str, keys.values()))}")
+    K = storage_numbers(values[k_name])
+    if K is None or K.size != 9:
+        raise ValueError(f"{path}: '{k_name}' must be a 3x3 matrix, got "
+                         f"{'no numbers' if K is None else f'{K.size} values'}")
+    K = K.reshape(3, 3)
+    if dist_key is None and str(k_name)[-1:].isdigit() and f"d{str(k_name)[-1]}" in keys:
+        d_name = keys[f"d{str(k_name)[-1]}"]
+    else:
+        d_name = find(_DIST_KEYS, dist_key)
+    dist = np.zeros(0)
+    if d_name is not None:
+        numbers = storage_numbers(values[d_name])
+        if numbers is None:
+            raise ValueError(f"{path}: '{d_name}' must be a vector of numbers")
+        dist = numbers.ravel()
+    file_w = file_h = None
+    w_name, h_name = find(_WIDTH_KEYS, None), find(_HEIGHT_KEYS, None)
+    if w_name is not None and h_name is not None:
+        w_val, h_val = storage_numbers(values[w_name]), storage_numbers(values[h_name])
+        if w_val is None or h_val is None or w_val.size != 1 or h_val.size != 1:
+            raise ValueError(f"{path}: '{w_name}' and '{h_name}' must be numbers")
+        file_w, file_h = w_val[0], h_val[0]
+    else:
+        s_name = find(_SIZE_KEYS, None)
+        if s_name is not None:
+            size = storage_numbers(values[s_name])
+            if size is None or size.size != 2:
+                raise ValueError(f"{path}: '{s_name}' must be [width, height]")
+            file_w, file_h = size.ravel()
     if file_w is None:
         if width is None:
             raise ValueError(f"{path}: the file gives no image size (image_width / image_height); "

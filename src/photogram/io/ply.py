@@ -243,6 +243,9 @@ def _parse_header(path: Path, data: bytes) -> tuple[str | None, list[_Element], 
                     elements[-1].properties.append((tokens[4], _PLY_TYPES[tokens[3]], _PLY_TYPES[tokens[2]]))
                 else:
                     raise ValueError("expected 'property TYPE NAME' or 'property list COUNT_TYPE TYPE NAME'")
+                names = [name for name, _, _ in elements[-1].properties]
+                if names.count(names[-1]) > 1:
+                    raise ValueError(f"property {names[-1]!r} appears twice in element {elements[-1].name!r}")
             else:
                 raise ValueError(f"unknown keyword {tokens[0]!r}")
         except KeyError as e:
@@ -318,6 +321,13 @@ def _read_ascii_elements(path: Path, body: bytes, elements: list[_Element]) -> l
             raise ValueError(f"{path}: element {element.name!r}: a value is not a number ({e})") from None
         out = {}
         for name, t, first, length in columns:
+            if np.dtype(t).kind in "iu":  # an integer property: its values must be integers in range
+                values = block[:, first:first + (1 if length is None else 1 + length)]
+                info = np.iinfo(t)
+                if not np.all(np.isfinite(values) & (values == np.round(values)) & (values >= info.min)
+                              & (values <= info.max)):
+                    raise ValueError(f"{path}: element {element.name!r}: property {name!r} ({np.dtype(t).name}) "
+                                     "has a value that is not an integer in its range")
             if length is None:
                 out[name] = block[:, first].astype(t)
             else:
