@@ -22,7 +22,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from tests.reliability.fuzz_targets import TARGETS, run_one  # noqa: E402
+from tests.reliability.fuzz_targets import TARGETS, run_one
 
 
 def _fuzz(name: str, inputs: int, seed: int, queue) -> None:

@@ -21,12 +21,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from photogram.camera import Camera  # noqa: E402
-from photogram.io.colmap_model import write_model  # noqa: E402
-from photogram.io.workspace import Workspace  # noqa: E402
-from photogram.report import write_report  # noqa: E402
-from photogram.scene.reconstruction import Image, Reconstruction  # noqa: E402
-from photogram.scene.synthetic import look_at  # noqa: E402
+from photogram.camera import Camera
+from photogram.io.colmap_model import write_model
+from photogram.io.workspace import Workspace
+from photogram.report import write_report
+from photogram.scene.reconstruction import Image, Reconstruction
+from photogram.scene.synthetic import look_at
 
 
 def synthetic_model(num_points: int, num_images: int, rng: np.random.Generator) -> Reconstruction:

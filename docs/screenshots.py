@@ -13,8 +13,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from photogram.report import write_report  # noqa: E402
 from tests.report.browser import chromium_driver, console_errors  # noqa: E402
+
+from photogram.report import write_report  # noqa: E402
 
 
 def main() -> None:
