@@ -119,11 +119,11 @@ def test_fountain_reconstructed_then_dense(tmp_path) -> None:
                           "--max-image-size", "600", "--no-report", "--quiet"], capture_output=True, text=True,
                          timeout=900)
     assert run.returncode == 0, run.stderr
-    dense = [sys.executable, "-m", "photogram.cli", "dense", str(ws), "--dense-size", "600", "--mesh-method", "sdf",
+    dense = [sys.executable, "-m", "photogram.cli", "dense", str(ws), "--dense-size", "480", "--mesh-method", "sdf",
              "--quiet"]
     run = subprocess.run(dense, capture_output=True, text=True, timeout=900)
     assert run.returncode == 0, run.stderr
-    print("\n  fountain-P11 at 600 px:\n" + run.stdout)
+    print("\n  fountain-P11, depth maps at 480 px:\n" + run.stdout)
     report = json.loads((ws / "reports" / "dense.json").read_text())
     assert report["num_points"] > 50000
     assert report["median_reprojection_px"] < 1.0

@@ -97,8 +97,9 @@ def write_picture(path: str | os.PathLike, image: np.ndarray, title: str | None 
 
     img = image.copy()
     if title:
-        cv2.putText(img, title, (10, 24), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (0, 0, 0), 2, cv2.LINE_AA)
-        cv2.putText(img, title, (10, 24), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 255, 255), 1, cv2.LINE_AA)
+        (tw, th), _ = cv2.getTextSize(title, cv2.FONT_HERSHEY_SIMPLEX, 0.6, 1)
+        cv2.rectangle(img, (4, 4), (16 + tw, 14 + th), (255, 255, 255), -1)
+        cv2.putText(img, title, (10, 9 + th), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (0, 0, 0), 1, cv2.LINE_AA)
     ok, data = cv2.imencode(".png", img)
     if not ok:
         raise ValueError(f"{path}: PNG encoding failed")

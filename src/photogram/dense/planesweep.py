@@ -255,12 +255,34 @@ def _refine_kernel(ref, srcs, sizes, A, B, depth0, half, n_hyp, k, radius, strid
     n_src = srcs.shape[0]
     costs_src = np.empty(n_src)
     agg = np.empty(n_hyp)
+    side = (2 * radius) // stride + 1
+    xs = np.empty(side * side)
+    ys = np.empty(side * side)
+    rv = np.empty(side * side)
     for y in range(h):
         for x in range(w):
             d0 = depth0[y, x]
             out_depth[y, x] = np.nan
             out_ncc[y, x] = np.nan
             if not np.isfinite(d0) or d0 <= 0:
+                continue
+            # the reference window, once per pixel
+            n = 0
+            sr = 0.0
+            srr = 0.0
+            for dy in range(-radius, radius + 1, stride):
+                yy = min(max(y + dy, 0), h - 1)
+                for dx in range(-radius, radius + 1, stride):
+                    xx = min(max(x + dx, 0), w - 1)
+                    r = ref[yy, xx]
+                    xs[n] = xx
+                    ys[n] = yy
+                    rv[n] = r
+                    sr += r
+                    srr += r * r
+                    n += 1
+            var_r = n * srr - sr * sr
+            if var_r <= 1e-9:
                 continue
             inv0 = 1.0 / d0
             for j in range(n_hyp):
@@ -278,51 +300,41 @@ def _refine_kernel(ref, srcs, sizes, A, B, depth0, half, n_hyp, k, radius, strid
                     h20 = A[s, 2, 0] + B[s, 2, 0] * inv
                     h21 = A[s, 2, 1] + B[s, 2, 1] * inv
                     h22 = A[s, 2, 2] + B[s, 2, 2] * inv
-                    ws, hs = sizes[s, 0], sizes[s, 1]
-                    sr = 0.0
-                    srr = 0.0
+                    umax = sizes[s, 0] - 1.0
+                    vmax = sizes[s, 1] - 1.0
                     ss = 0.0
                     sss = 0.0
                     srs = 0.0
-                    n = 0
                     ok = True
-                    for dy in range(-radius, radius + 1, stride):
-                        yy = min(max(y + dy, 0), h - 1)
-                        for dx in range(-radius, radius + 1, stride):
-                            xx = min(max(x + dx, 0), w - 1)
-                            den = h20 * xx + h21 * yy + h22
-                            if den <= 1e-12:
-                                ok = False
-                                break
-                            u = (h00 * xx + h01 * yy + h02) / den
-                            v = (h10 * xx + h11 * yy + h12) / den
-                            if u < 0 or v < 0 or u >= ws - 1 or v >= hs - 1:
-                                ok = False
-                                break
-                            iu = int(u)
-                            iv = int(v)
-                            fu = u - iu
-                            fv = v - iv
-                            val = ((1 - fu) * (1 - fv) * srcs[s, iv, iu] + fu * (1 - fv) * srcs[s, iv, iu + 1]
-                                   + (1 - fu) * fv * srcs[s, iv + 1, iu] + fu * fv * srcs[s, iv + 1, iu + 1])
-                            r = ref[yy, xx]
-                            sr += r
-                            srr += r * r
-                            ss += val
-                            sss += val * val
-                            srs += r * val
-                            n += 1
-                        if not ok:
+                    for i in range(n):
+                        xx = xs[i]
+                        yy = ys[i]
+                        den = h20 * xx + h21 * yy + h22
+                        if den <= 1e-12:
+                            ok = False
                             break
+                        u = (h00 * xx + h01 * yy + h02) / den
+                        v = (h10 * xx + h11 * yy + h12) / den
+                        if not (u >= 0.0 and v >= 0.0 and u < umax and v < vmax):
+                            ok = False
+                            break
+                        iu = int(u)
+                        iv = int(v)
+                        fu = u - iu
+                        fv = v - iv
+                        top = srcs[s, iv, iu] + fu * (srcs[s, iv, iu + 1] - srcs[s, iv, iu])
+                        bottom = srcs[s, iv + 1, iu] + fu * (srcs[s, iv + 1, iu + 1] - srcs[s, iv + 1, iu])
+                        val = top + fv * (bottom - top)
+                        ss += val
+                        sss += val * val
+                        srs += rv[i] * val
                     cost = 2.0
-                    if ok and n > 1:
-                        var_r = n * srr - sr * sr
+                    if ok:
                         var_s = n * sss - ss * ss
-                        if var_r > 1e-9 and var_s > 1e-9:
+                        if var_s > 1e-9:
                             ncc = (n * srs - sr * ss) / np.sqrt(var_r * var_s)
                             cost = 1.0 - min(max(ncc, -1.0), 1.0)
-                    # insertion into the sorted source costs
-                    i = s
+                    i = s  # insertion into the sorted source costs
                     while i > 0 and costs_src[i - 1] > cost:
                         costs_src[i] = costs_src[i - 1]
                         i -= 1
