@@ -9,6 +9,7 @@ import warnings
 import numpy as np
 import pytest
 
+from photogram.dense.evaluation import depth_accuracy
 from photogram.dense.mesh import MeshOptions
 from photogram.dense.pipeline import DenseConfig, dense_reconstruct, run_dense, write_pictures
 from photogram.geometry.rigid import Rigid3
@@ -17,36 +18,12 @@ from photogram.io.workspace import Workspace
 from photogram.scene.reconstruction import Image, Reconstruction
 
 
-def depth_error_and_completeness(scene, points: np.ndarray, cell: int = 4) -> tuple[float, float]:
-    """(median relative depth error of the points against the true depth of the views they project into,
-    share of the visible surface covered: cells of ``cell`` x ``cell`` pixels with true depth, over all
-    views, that hold a point within 1 % of the true depth)."""
-    errors, covered, total = [], 0, 0
-    cam = scene.camera
-    for iid, pose in scene.poses.items():
-        truth = scene.depths[iid]
-        xc = pose.apply(points)
-        px = cam.img_from_cam(xc)
-        c, r = np.floor(px[:, 0]).astype(int), np.floor(px[:, 1]).astype(int)
-        ok = (xc[:, 2] > 0) & (c >= 0) & (c < cam.width) & (r >= 0) & (r < cam.height)
-        gt = truth[r[ok], c[ok]]
-        rel = np.abs(xc[ok, 2] - gt) / gt
-        visible = rel < 0.05  # points occluded in this view are not its surface
-        errors.append(rel[visible])
-        hit = np.zeros((cam.height // cell, cam.width // cell), dtype=bool)
-        good = rel < 0.01
-        hit[np.minimum(r[ok][good] // cell, hit.shape[0] - 1), np.minimum(c[ok][good] // cell, hit.shape[1] - 1)] = True
-        has_truth = np.isfinite(truth[:hit.shape[0] * cell, :hit.shape[1] * cell]).reshape(
-            hit.shape[0], cell, hit.shape[1], cell).mean(axis=(1, 3)) > 0.5
-        covered += int(np.sum(hit & has_truth))
-        total += int(has_truth.sum())
-    return float(np.median(np.concatenate(errors))), covered / total
-
-
 def test_dense_reconstruct_reaches_the_true_surface(dense_scene, tmp_path) -> None:
     config = DenseConfig(num_workers=2, mesh=MeshOptions(method="sdf"))
     report = dense_reconstruct(dense_scene.reconstruction, dense_scene.image_dir, tmp_path / "dense", config)
-    error, completeness = depth_error_and_completeness(dense_scene, report.fused.points)
+    ids = sorted(dense_scene.poses)
+    error, completeness = depth_accuracy(report.fused.points, dict.fromkeys(ids, dense_scene.camera),
+                                         dense_scene.poses, dense_scene.depths)
     print(f"\n  fused {report.num_points} points: median relative depth error {100 * error:.3f} %, "
           f"completeness {100 * completeness:.1f} %; " + "; ".join(report.lines()))
     assert error <= 0.01
