@@ -114,8 +114,9 @@ def build_tracks(image_ids: np.ndarray, num_keypoints: np.ndarray, pair_matches:
     # component sizes and consistency (one keypoint per image)
     order = np.lexsort((image_of, roots))
     r_sorted, img_sorted = roots[order], image_of[order]
-    same_root = np.concatenate([[False], r_sorted[1:] == r_sorted[:-1]])
-    duplicate_image = same_root & np.concatenate([[False], img_sorted[1:] == img_sorted[:-1]])
+    first = np.zeros(min(total, 1), dtype=bool)  # no keypoints at all: empty arrays, no tracks
+    same_root = np.concatenate([first, r_sorted[1:] == r_sorted[:-1]])
+    duplicate_image = same_root & np.concatenate([first, img_sorted[1:] == img_sorted[:-1]])
     bad_roots = np.unique(r_sorted[duplicate_image])
     unique_roots, counts = np.unique(roots, return_counts=True)
     good = (counts >= min_length) & ~np.isin(unique_roots, bad_roots)
