@@ -105,3 +105,29 @@ def test_robust_sim3_minimal(n):
     src = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
     sim, inl = robust_sim3(src, src * 2 + 1)
     assert inl.all() and abs(sim.scale - 2) < 1e-9
+
+
+def test_priors_in_ba_beat_a_sim3_to_gps_on_average(block):
+    """Over GPS noise realisations (σ 2/2/4 m), adjusting with the priors (their anisotropic covariance,
+    robust loss) puts the cameras closer to the truth than a robust Sim3 of the vision-only model onto
+    the same GPS, on average: the maximum-likelihood use of the priors, not luck of one draw."""
+    import copy
+
+    truth, centres = block
+    base = scrambled(truth)
+    adjust_reconstruction(base, BundleOptions(max_iterations=20), refine_focal=False, refine_extra=False)
+    ids = range(1, len(centres) + 1)
+    with_priors, with_sim3 = [], []
+    for trial in range(12):
+        priors, _ = gps_priors(np.random.default_rng(100 + trial), centres)
+        rec = copy.deepcopy(base)
+        align_to_priors(rec, priors)
+        with_sim3.append(np.sqrt(np.mean(np.sum((camera_centres(rec, ids) - centres) ** 2, axis=1))))
+        rec = copy.deepcopy(base)
+        adjust_reconstruction(rec, BundleOptions(max_iterations=20), refine_focal=False, refine_extra=False,
+                              position_priors=priors)
+        with_priors.append(np.sqrt(np.mean(np.sum((camera_centres(rec, ids) - centres) ** 2, axis=1))))
+    print(f"\nmean camera centre RMSE over 12 GPS draws ({len(centres)} images): {np.mean(with_priors):.3f} m with GPS "
+          f"priors in BA, {np.mean(with_sim3):.3f} m with a Sim3 to GPS")
+    assert np.mean(with_priors) < np.mean(with_sim3)
+    assert np.mean(with_priors) < 2.5  # sqrt(2² + 2² + 4²) / sqrt(15) ≈ 1.3 m for the frame, plus its rotation

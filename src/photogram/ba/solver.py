@@ -154,18 +154,17 @@ class _Priors:
         """(U0 (D, D) sparse, g0 (D,)): the priors' JᵀWJ and JᵀWr on the camera-side parameters."""
         rows, cols, vals = [], [], []
         g0 = np.zeros(D)
-        for index, r, J, w in terms:
-            for q in range(len(r)):
-                keep = index[q] >= 0
-                if not keep.any():
-                    continue
-                Jq = J[q][:, keep]
-                ii = index[q][keep]
-                rows.append(np.repeat(ii, len(ii)))
-                cols.append(np.tile(ii, len(ii)))
-                vals.append((w[q] * Jq.T @ Jq).ravel())
-                np.add.at(g0, ii, w[q] * Jq.T @ r[q])
-        if not rows:
+        for index, r, J, w in terms:  # batched over the Q priors of each kind; fixed coordinates (−1) dropped
+            keep = index >= 0
+            Jk = np.where(keep[:, None, :], J, 0.0)
+            H = w[:, None, None] * np.einsum("qki,qkj->qij", Jk, Jk)
+            g = w[:, None] * np.einsum("qki,qk->qi", Jk, r)
+            both = keep[:, :, None] & keep[:, None, :]
+            rows.append(np.broadcast_to(index[:, :, None], both.shape)[both])
+            cols.append(np.broadcast_to(index[:, None, :], both.shape)[both])
+            vals.append(H[both])
+            np.add.at(g0, index[keep], g[keep])
+        if not rows or not sum(len(v) for v in vals):
             return scipy.sparse.csr_matrix((D, D)), g0
         U0 = scipy.sparse.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                                      shape=(D, D)).tocsr()
@@ -175,10 +174,9 @@ class _Priors:
     def model_decrease(terms, delta_cam: np.ndarray) -> float:
         total = 0.0
         for index, r, J, w in terms:
-            for q in range(len(r)):
-                keep = index[q] >= 0
-                e = J[q][:, keep] @ delta_cam[index[q][keep]]
-                total -= w[q] * (r[q] @ e + 0.5 * e @ e)
+            step = np.where(index >= 0, delta_cam[np.maximum(index, 0)], 0.0)  # (Q, 6)
+            e = np.einsum("qkj,qj->qk", J, step)
+            total -= float(np.sum(w * (np.einsum("qk,qk->q", r, e) + 0.5 * np.einsum("qk,qk->q", e, e))))
         return total
 
 
