@@ -56,7 +56,7 @@ class PlaneSweepOptions:
         min_texture: pixels whose reference window has a grey-level standard deviation below this
             are invalid (0..255 scale).
         min_valid_fraction: a source window with less of it inside the source image costs the maximum.
-        coarse_min_size: the sweep runs on images halved until their longest side is below this,
+        coarse_min_size: the sweep runs on images halved until their longest side is at most this,
             then is refined level by level up to full resolution (see :func:`plane_sweep_depth`).
         refine_hypotheses: inverse depths tried per pixel in the refinement, spread over ± one coarse
             plane step.
@@ -71,7 +71,7 @@ class PlaneSweepOptions:
     min_ncc: float = 0.5
     min_texture: float = 2.0
     min_valid_fraction: float = 0.95
-    coarse_min_size: int = 600
+    coarse_min_size: int = 400
     refine_hypotheses: int = 5
     refine_stride: int = 2
 
@@ -411,7 +411,7 @@ def plane_sweep_depth(image_ref: np.ndarray, camera_ref: Camera, cam_ref_from_wo
                       depth_range: tuple[float, float], options: PlaneSweepOptions | None = None) -> DepthMap:
     """Depth, normal and confidence maps of a reference image from S >= 1 source images.
 
-    Coarse to fine: the images are halved until their longest side is below
+    Coarse to fine: the images are halved until their longest side is at most
     ``options.coarse_min_size``, the sweep runs at that level, and each finer level refines the
     upsampled depth by a per-pixel search of ``options.refine_hypotheses`` inverse depths within ± one
     coarse plane step (halving at each level; windowed NCC every ``options.refine_stride`` pixels,
@@ -448,7 +448,7 @@ def plane_sweep_depth(image_ref: np.ndarray, camera_ref: Camera, cam_ref_from_wo
     n_src = len(grays)
     k = int(min(max(options.best_k or math.ceil(n_src / 2), 1), n_src))
     levels = 0
-    while max(w, h) / 2 ** levels >= options.coarse_min_size:
+    while max(w, h) / 2 ** levels > options.coarse_min_size:
         levels += 1
     pyramid = [(ref, camera_ref, grays, list(cameras_src))]
     for _ in range(levels):  # halve the reference and the sources, level by level
