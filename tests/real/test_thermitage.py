@@ -1,0 +1,167 @@
+"""Thermitage DUNR (issue 8): 45 radiometric 16-bit TIFFs of a brick façade, end to end in thermal mode.
+
+One workspace per module, at a reduced cost (CLAHE detection images, 1536 SIFT features, sequential
+pairs within 7 images), with the lab calibration (Metashape XML) as the camera:
+
+- ≥ 43 of 45 images in one model; relative rotation errors against the Metashape reference poses
+  (the full exhaustive run of benchmarks/thermal.py gets 0.72° median; this cheaper one ~1°);
+- the surveyed control points P1–P6 triangulated with our cameras, Sim3-aligned to the survey,
+  leave-one-out check-point errors in metres;
+- temperatures: the sampled values are the raw TIFF counts (whatever the preprocessing), the PLY
+  holds them, and the sanity check passes (spread across views below the random-pixel spread);
+- without the calibration (the same features, an EXIF-seeded camera), the uncalibrated route
+  (``--intrinsics unknown``) registers the images with a focal length within 3 % of 767 px.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from photogram.datasets.strecha import shared_data_dir
+from photogram.evaluation import control_point_errors, evaluate, read_ground_truth
+from photogram.features.sift import SiftOptions
+from photogram.io.images import list_images, read_image
+from photogram.io.metashape import read_metashape_cameras
+from photogram.io.ply import read_ply
+from photogram.io.workspace import Workspace
+from photogram.pipeline import (
+    FeatureConfig,
+    MatchConfig,
+    _camera_for,
+    mapping_route,
+    run_features,
+    run_mapping,
+    run_matching,
+)
+from photogram.sfm.incremental import MapperOptions
+from photogram.thermal.preprocess import PREPROCESS_METHODS, PreprocessOptions, preprocess_for_detection
+from photogram.thermal.radiometric import read_radiometric
+from photogram.thermal.stage import THERMAL_PLY, run_thermal
+from photogram.thermal.temperatures import sample_bilinear
+
+ROOT = shared_data_dir() / "thermitage-DUNR-TIR"
+TIFFS = ROOT / "Datasets" / "TIR" / "RadTIFF"
+CAMERA = ROOT / "Camera Calibration" / "DUNR-GeoCamCal-TIR.xml"
+CAMERAS_XML = ROOT / "Geometric Control" / "DUNR-ImgCoords-TIR.xml"
+LAB_FOCAL = 767.128
+
+
+def _need_data():
+    if not (TIFFS.is_dir() and CAMERA.is_file() and CAMERAS_XML.is_file()):
+        pytest.skip(f"Thermitage DUNR data not found under {ROOT} (see ../shared/data/INDEX.md)")
+
+
+def _features(camera_file) -> FeatureConfig:
+    return FeatureConfig(sift=SiftOptions(max_num_features=1536), camera_file=camera_file,
+                         thermal=PreprocessOptions("clahe"), num_workers=2)
+
+
+MATCHING = MatchConfig(pairs="sequential", sequential_window=7, num_workers=2)
+
+
+@pytest.fixture(scope="module")
+def calibrated(tmp_path_factory):
+    _need_data()
+    root = tmp_path_factory.mktemp("thermitage")
+    digests = {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in list_images(TIFFS)}
+    with Workspace(root / "ws") as ws:
+        run_features(ws, TIFFS, _features(str(CAMERA)))
+        run_matching(ws, MATCHING)
+        models, _report = run_mapping(ws, dataclasses.replace(MapperOptions(), refine_focal=False, refine_extra=False),
+                                     image_dir=TIFFS)
+        temps, document = run_thermal(ws, TIFFS, models, preprocess=PreprocessOptions("clahe"))
+    return root, models, temps, document, digests
+
+
+pytestmark = pytest.mark.slow
+
+
+def test_registered_rotations_and_control_points(calibrated):
+    _root, models, _, _, _ = calibrated
+    rec = max(models, key=lambda m: len(m.registered_image_ids()))
+    assert len(rec.registered_image_ids()) >= 43
+    ev = evaluate(rec, read_ground_truth(f"metashape:{CAMERAS_XML}"))
+    assert ev.num_images_gt == 45 and ev.num_evaluated >= 43
+    assert ev.relative_rotation_error_median_deg < 1.5
+    doc = read_metashape_cameras(CAMERAS_XML)
+    check = control_point_errors(rec, {k: m.reference for k, m in doc.markers.items()},
+                                 {k: m.measurements for k, m in doc.markers.items()})
+    assert check.labels == ["P1", "P2", "P3", "P4", "P5", "P6"]
+    assert check.loo_rmse < 0.08  # metres (exhaustive run: 0.009 m)
+    assert np.all(check.reprojection_error_px < 3.0)  # pixels (manual marker measurements)
+    assert 0.5 < check.scale < 5.0  # our model's units are arbitrary, the survey's metres
+
+
+def test_temperatures_are_the_raw_counts_and_track_the_surface(calibrated):
+    root, _models, temps, document, digests = calibrated
+    # the files were never modified
+    assert digests == {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in list_images(TIFFS)}
+    t = temps[0]
+    assert t.unit == "counts"
+    # every sample is the bilinear value of the original TIFF at the observation
+    for image_id in list(t.images)[:6]:
+        sel = t.obs_image == image_id
+        raw = read_image(TIFFS / t.images[image_id]).astype(np.float64)
+        np.testing.assert_array_equal(t.samples[sel], sample_bilinear(raw, t.obs_xy[sel]))
+    assert 2998 <= np.nanmin(t.median) and np.nanmax(t.median) <= 4417  # the raw range of the set
+    ply = read_ply(root / "ws" / "sparse" / "0" / THERMAL_PLY)
+    np.testing.assert_allclose(ply["temperature"], t.median.astype(np.float32))
+    model = document["models"][0]
+    sanity = model["sanity"]
+    assert sanity["passed"], sanity
+    drift = model["image_offsets"]
+    assert drift["spread_std_after"]["median"] < 0.5 * sanity["median_random_pixel_spread"]
+    assert model["view_vs_view"]["correlation"] > 0.9
+    saved = json.loads((root / "ws" / "reports" / "thermal.json").read_text())
+    assert saved["unit"] == "counts" and saved["preprocess"]["method"] == "clahe"
+    assert set(model["plots"]) == {"spread_histogram", "view_vs_view"}
+    assert all(Path(path).is_file() for path in model["plots"].values())
+
+
+def test_preprocessing_changes_no_sampled_value():
+    """Whatever detection image is made, the values the temperatures are sampled from are the file's."""
+    _need_data()
+    paths = list_images(TIFFS)[:3]
+    rng = np.random.default_rng(0)
+    xy = np.column_stack([rng.uniform(0.5, 639.5, 200), rng.uniform(0.5, 511.5, 200)])
+    for path in paths:
+        raw = read_image(path)
+        before = sample_bilinear(read_radiometric(path).values, xy)
+        np.testing.assert_array_equal(read_radiometric(path).values, raw.astype(np.float64))
+        for method in PREPROCESS_METHODS:
+            for scope in ("image", "sequence"):
+                opts = PreprocessOptions(method, scope=scope, sequence_range=(2998.0, 4417.0))
+                detect = preprocess_for_detection(raw, opts)
+                assert detect.dtype == np.uint8
+                np.testing.assert_array_equal(raw, read_image(path))  # the array itself untouched
+                np.testing.assert_array_equal(sample_bilinear(read_radiometric(path).values, xy), before)
+
+
+def test_uncalibrated_route_recovers_the_focal_length(calibrated, tmp_path):
+    root, models, _, _, _ = calibrated
+    work = tmp_path / "uncal"
+    work.mkdir()
+    shutil.copy(root / "ws" / "database.db", work / "database.db")  # the same features, nothing else
+    with Workspace(work) as ws:
+        ws.db.clear("two_view_geometries", "matches")
+        first = list_images(TIFFS)[0]
+        camera, prior = _camera_for(first, read_image(first), _features(None))  # as a run without --camera
+        for camera_id in ws.db.cameras():
+            camera.camera_id = camera_id
+            ws.db.update_camera(camera, prior_focal_length=prior)
+        run_matching(ws, MATCHING)
+        route, mapper = mapping_route(ws, "unknown", None)
+        assert route == "unknown"
+        uncal, _report = run_mapping(ws, MapperOptions(), write_models=False, mapper=mapper)
+    best = max(uncal, key=lambda m: len(m.registered_image_ids()))
+    calibrated_ids = max(models, key=lambda m: len(m.registered_image_ids())).registered_image_ids()
+    assert len(set(best.registered_image_ids()) & set(calibrated_ids)) >= 43
+    focal = best.cameras[best.images[best.registered_image_ids()[0]].camera_id].focal_length
+    assert abs(focal - LAB_FOCAL) / LAB_FOCAL < 0.03
