@@ -33,6 +33,7 @@ bench: $(BIN)/.installed  ## side-by-side benchmarks against the peers; each end
 	$(BIN)/python benchmarks/minimal_solvers.py
 	$(BIN)/python benchmarks/two_view.py
 	$(BIN)/python benchmarks/bal.py
+	$(BIN)/python benchmarks/stereo.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache build *.egg-info src/*.egg-info

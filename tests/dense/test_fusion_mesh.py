@@ -65,7 +65,7 @@ def test_fusion_requires_k_agreeing_views(dense_scene, tmp_path) -> None:
     assert np.all(few.num_views == 5)
 
 
-def _sphere(n=20000, radius=2.0):
+def _sphere(n=10000, radius=2.0):
     rng = np.random.default_rng(0)
     normals = rng.normal(size=(n, 3))
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)

@@ -345,9 +345,12 @@ def write_pictures(report: DenseReport, reconstruction: Reconstruction, folder: 
 
 
 def run_dense(workspace: str | os.PathLike, config: DenseConfig | None = None, model_index: int = 0,
-              image_dir: str | os.PathLike | None = None) -> DenseReport:
+              image_dir: str | os.PathLike | None = None, temperature=None) -> DenseReport:
     """The dense stage of a workspace: undistort model ``model_index``, then :func:`dense_reconstruct`
     into ``dense/<model_index>/``; ``reports/dense.json`` and the pictures are written.
+
+    ``temperature`` is :func:`dense_reconstruct`'s hook (image name -> temperature image of the
+    undistorted image, or None): the thermal stage passes it to give the fused points temperatures.
 
     Raises:
         FileNotFoundError: not a workspace, or it has no sparse model ``model_index`` (run
@@ -377,7 +380,7 @@ def run_dense(workspace: str | os.PathLike, config: DenseConfig | None = None, m
         ws.mark_done(f"dense_undistort_{model_index}", digest)
     undistort_seconds = time.perf_counter() - start
     rec = read_model(out / "sparse")
-    report = dense_reconstruct(rec, out / "images", out, config)
+    report = dense_reconstruct(rec, out / "images", out, config, temperature)
     report.seconds = {"undistort": undistort_seconds, **report.seconds}
     report.files.update(write_pictures(report, rec, ws.reports_dir))
     atomic_write_json(ws.reports_dir / "dense.json", report.to_json())
