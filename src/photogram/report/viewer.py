@@ -24,7 +24,17 @@ from photogram.scene.reconstruction import Reconstruction
 
 logger = logging.getLogger(__name__)
 
-SCALAR_FIELDS = ("temperature", "temperature_median", "temperature_c")  # PLY vertex fields shown as colour maps
+SCALAR_FIELDS = ("temperature", "temperature_std", "temperature_offset_corrected")  # PLY fields shown as colour maps
+
+
+def _ply_unit(path: Path) -> str:
+    """The unit of the temperature fields, from the header comment "temperature unit: ..." (thermal stage)."""
+    import re
+
+    with open(path, "rb") as fh:
+        head = fh.read(8192).decode("latin-1")
+    match = re.search(r"comment temperature unit: ([^\r\n]*)", head)
+    return match.group(1).strip() if match else ""
 
 
 def _b64(array: np.ndarray, dtype: str) -> str:
@@ -63,8 +73,8 @@ def layer_from_ply(path: Path, name: str, max_points: int = 2_000_000) -> Layer:
     points = ply["points"]
     colors = ply.get("colors")
     colors = colors[:, :3] if colors is not None else np.full((len(points), 3), 200, dtype=np.uint8)
-    scalars = {k: (np.asarray(ply[k], dtype=np.float32), "°C" if "temperature" in k else "")
-               for k in SCALAR_FIELDS if k in ply}
+    unit = _ply_unit(path) if any(k in ply for k in SCALAR_FIELDS) else ""
+    scalars = {k: (np.asarray(ply[k], dtype=np.float32), unit) for k in SCALAR_FIELDS if k in ply}
     faces = ply.get("faces")
     if faces is not None and len(faces) and faces.shape[1] == 3:
         return Layer(name, points, colors, kind="mesh", faces=faces, scalars=scalars)
@@ -76,7 +86,10 @@ def layer_from_ply(path: Path, name: str, max_points: int = 2_000_000) -> Layer:
 
 
 def model_layer(model: Reconstruction, ply: Path | None = None) -> Layer:
-    """The sparse points of ``model`` (from its ``points3D.ply`` when given: it may carry temperatures)."""
+    """The sparse points of ``model`` (from its ``points3D.ply`` when given, or the thermal stage's
+    ``points3D_thermal.ply`` beside it, which carries the temperatures)."""
+    if ply is not None and (ply.parent / "points3D_thermal.ply").is_file():
+        ply = ply.parent / "points3D_thermal.ply"
     if ply is not None and ply.is_file():
         try:
             return layer_from_ply(ply, "sparse points")
