@@ -14,7 +14,9 @@ WGS84 into the survey's frame) against the true centres, RMS in metres, no align
 
 Run: ``python benchmarks/scaling.py`` (about 15 minutes on 2 cores; ``--sizes 50,100`` for fewer).
 The last line is ``RESULT pairs_exponent=… time_exponent=… peak_rss_mb_at_max_n=…
-georef_centre_error_m=… georef_centre_error_no_prior_m=…``; the figures also go to
+georef_centre_error_m=… georef_centre_error_no_prior_m=… cpu_time_exponent=…`` (the time exponent from
+wall-clock time; the CPU-time one from this process and its workers, steadier on a shared machine);
+the figures also go to
 ``reports/scaling.json`` (``--report`` elsewhere) for the HTML report.
 """
 
@@ -142,7 +144,8 @@ def main() -> None:
         "rows": rows}, indent=1))
     print(f"RESULT pairs_exponent={exps['pairs']:.3f} time_exponent={exps['total_s']:.3f} "
           f"peak_rss_mb_at_max_n={last['peak_rss_mb']:.0f} georef_centre_error_m={last['georef_centre_error_m']:.3f} "
-          f"georef_centre_error_no_prior_m={last.get('georef_centre_error_no_prior_m', float('nan')):.3f}")
+          f"georef_centre_error_no_prior_m={last.get('georef_centre_error_no_prior_m', float('nan')):.3f} "
+          f"cpu_time_exponent={exps['total_cpu_s']:.3f}")
 
 
 if __name__ == "__main__":

@@ -47,3 +47,10 @@ def test_dask_local_cluster_gives_the_same_database(tmp_path):
     assert len(a["keypoints"]) == 5 and sum(r[1] > 0 for r in a["two_view_geometries"]) >= 4
     for table in TABLES:
         assert a[table] == b[table], f"table {table} differs between the local pool and Dask"
+    # the command line: retrieval pairs matched on a 2-worker local cluster
+    from photogram.cli import main
+
+    assert main(["match", str(tmp_path / "dask"), "--pairs", "retrieval:2", "--dask-local", "2", "--quiet"]) == 0
+    with Workspace(tmp_path / "dask") as ws:
+        pairs = ws.db.pairs_with_two_view_geometry(15)
+        assert 4 <= len(ws.db.num_inliers_per_pair()) <= 10 and len(pairs) >= 4

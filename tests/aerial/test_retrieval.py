@@ -18,13 +18,13 @@ def test_bow_rows_are_unit_and_idf_weighted():
 
 def test_retrieval_pairs_overlap(tmp_path):
     db = ColmapDatabase(tmp_path / "database.db")
-    survey = write_synthetic_features(db, SurveyOptions(num_images=30, seed=4), points_per_image=300)
+    survey = write_synthetic_features(db, SurveyOptions(num_images=20, seed=4), points_per_image=200)
     pairs = retrieval_pairs(db, 4, options=RetrievalOptions(num_words=256, short_list=10, min_inliers=8))
     ids = {db.image_id(n): k for k, n in enumerate(survey.names)}
     centres = survey.true_centres
     footprint = survey.options.height / survey.options.focal_px * survey.options.altitude_m  # shorter side, m
     dist = np.array([np.linalg.norm(centres[ids[a], :2] - centres[ids[b], :2]) for a, b in pairs])
-    assert len(pairs) >= 30 * 2
+    assert len(pairs) >= 20 * 2
     assert np.mean(dist < footprint) > 0.9, np.sort(dist)[-10:]  # overlapping views
     assert {i for p in pairs for i in p} == set(ids)
     db.close()

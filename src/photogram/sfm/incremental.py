@@ -337,11 +337,18 @@ def _register(model: _Model, image_id: int, options: MapperOptions, rng: np.rand
     return True
 
 
+_TRIANGULATION_CHUNK = 64  # tracks triangulated together
+
+
 def _triangulate_tracks(model: _Model, track_ids: np.ndarray, options: MapperOptions) -> None:
     """Triangulate tracks (no point yet) from their observations in the registered images."""
     track_ids = np.asarray(track_ids, dtype=np.int64)
     track_ids = track_ids[model.track_point[track_ids] < 0]
     if track_ids.size == 0:
+        return
+    if track_ids.size > _TRIANGULATION_CHUNK:  # bounded memory: the angle test below is (N, V, V) per chunk
+        for start in range(0, track_ids.size, _TRIANGULATION_CHUNK):
+            _triangulate_tracks(model, track_ids[start:start + _TRIANGULATION_CHUNK], options)
         return
     rec, tracks = model.rec, model.tracks
     registered = np.array(rec.registered_image_ids(), dtype=np.int64)
@@ -366,6 +373,9 @@ def _triangulate_tracks(model: _Model, track_ids: np.ndarray, options: MapperOpt
     if not keep.any():
         return
     track_ids, pixels, keypoint_of, seen = track_ids[keep], pixels[keep], keypoint_of[keep], seen[keep]
+    used = np.flatnonzero(seen.any(axis=0))  # only the views that observe these tracks (V grows with the model)
+    pixels, keypoint_of, seen, registered = pixels[:, used], keypoint_of[:, used], seen[:, used], registered[used]
+    poses, cams = [poses[v] for v in used], [cams[v] for v in used]
     rays = np.full(pixels.shape, np.nan)
     for v, cam in enumerate(cams):
         sel = seen[:, v]
