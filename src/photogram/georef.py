@@ -320,3 +320,22 @@ def georeference_models(models: list[Reconstruction], priors: PositionPriors,
                            float(residuals.mahalanobis[j]), float(residuals.weights[j]))
         out.append((how, residuals))
     return out
+
+
+def georeference_summary(georeferenced: list[tuple[str, PriorResiduals | None]], frame: LocalFrame | None) -> dict:
+    """The report section (``reports/georeference.json``) of :func:`georeference_models`' result:
+    how model 0 was georeferenced, its GPS residual RMSE and the GPS outliers (largest model first)."""
+    doc: dict = {"title": "Georeference (GPS)"}
+    if not georeferenced:
+        return {**doc, "method": "no model"}
+    how, residuals = georeferenced[0]
+    doc["method"] = how
+    if frame is not None:
+        doc["origin"] = f"{frame.latitude:.7f}, {frame.longitude:.7f}, {frame.height:.2f} m (WGS84), UTM EPSG:" \
+                        f"{frame.to_dict()['utm_epsg']}"
+    if residuals is not None:
+        summary = residuals.to_dict()
+        doc.update({"images_with_gps": len(residuals.names), "gps_residual_rmse_m": summary["rmse_m"],
+                    "gps_outliers": ", ".join(f"{n} ({residuals.mahalanobis[residuals.names.index(n)]:.0f} sigma)"
+                                              for n in residuals.outliers) or "none"})
+    return doc

@@ -527,6 +527,11 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
             points = np.array([p.xyz for p in rec.points3d.values()]).reshape(-1, 3)
             colors = np.array([p.color for p in rec.points3d.values()], dtype=np.uint8).reshape(-1, 3)
             write_ply(folder / "points3D.ply", points, colors)
+        if priors is not None:
+            from photogram.georef import georeference_summary
+
+            atomic_write_json(workspace.root / "reports" / "georeference.json",
+                              georeference_summary(georeferenced, priors.frame))
         for stale in workspace.model_indices():  # models of an earlier run beyond this run's count
             if stale >= len(models):
                 shutil.rmtree(workspace.sparse_dir(stale, create=False), ignore_errors=True)

@@ -73,3 +73,23 @@ def test_gps_priors_in_the_database_mixed(tmp_path):
     np.testing.assert_allclose(priors.sigmas, [[2, 2, 4]] * 3)
     assert list(priors.lookup([4, 2, 1])) == [-1, 1, 0]
     db.close()
+
+
+def test_pycolmap_reads_the_gps_priors(tmp_path):
+    pycolmap = pytest.importorskip("pycolmap", reason="pycolmap (the COLMAP oracle) is not installed")
+    from photogram.camera import Camera
+
+    frame = LocalFrame(47.0, 8.0, 500.0)
+    geo = frame.wgs84_from_enu(np.array([[0.0, 0, 80], [30.0, 5, 82]]))
+    db = ColmapDatabase(tmp_path / "database.db")
+    cam = db.add_camera(Camera("SIMPLE_RADIAL", 32, 24, [30.0, 16, 12, 0]))
+    for k in range(3):
+        write_jpeg(tmp_path / f"i{k}.jpg", np.zeros((24, 32, 3), np.uint8), geo[k] if k < 2 else None)
+        db.add_image(f"i{k}.jpg", cam)
+    store_gps_priors(db, tmp_path, (2.0, 2.0, 4.0))
+    db.close()
+    theirs = pycolmap.Database.open(str(tmp_path / "database.db")).read_all_pose_priors()
+    assert len(theirs) == 2
+    assert str(theirs[0].coordinate_system).endswith("WGS84")
+    np.testing.assert_allclose(np.asarray(theirs[1].position)[:2], geo[1, :2], atol=1e-8)
+    np.testing.assert_allclose(np.asarray(theirs[1].position_covariance).reshape(3, 3), np.diag([4.0, 4.0, 16.0]))

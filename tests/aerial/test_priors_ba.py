@@ -131,3 +131,22 @@ def test_priors_in_ba_beat_a_sim3_to_gps_on_average(block):
           f"priors in BA, {np.mean(with_sim3):.3f} m with a Sim3 to GPS")
     assert np.mean(with_priors) < np.mean(with_sim3)
     assert np.mean(with_priors) < 2.5  # sqrt(2² + 2² + 4²) / sqrt(15) ≈ 1.3 m for the frame, plus its rotation
+
+
+def test_georeference_models_and_summary(block):
+    from photogram.georef import georeference_models, georeference_summary
+
+    truth, centres = block
+    priors, _ = gps_priors(np.random.default_rng(4), centres, outlier=2)
+    rec = scrambled(truth)
+    [(how, res)] = georeference_models([rec], priors, adjusted_with_priors=False)
+    assert how == "Sim3 to GPS (robust)" and res.outliers == ["img002.jpg"]
+    assert np.median(np.linalg.norm(camera_centres(rec, range(1, 16)) - centres, axis=1)) < 3.0
+    doc = georeference_summary([(how, res)], None)
+    assert doc["images_with_gps"] == 15 and doc["gps_outliers"].startswith("img002.jpg (")
+    line = np.column_stack([np.arange(5) * 10.0, np.zeros(5), np.zeros(5)])
+    from photogram.geo import PositionPriors
+
+    flat = PositionPriors(np.arange(1, 6), line, np.repeat(np.eye(3)[None], 5, 0))
+    [(how, res)] = georeference_models([scrambled(truth)], flat, adjusted_with_priors=True)
+    assert how.startswith("not georeferenced") and res is None

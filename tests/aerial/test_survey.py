@@ -64,6 +64,8 @@ def test_rendered_survey_with_gps_priors(tmp_path):
     assert residuals[outlier]["robust_weight"] < 0.01 and 95 < np.linalg.norm(residuals[outlier]["residual_m"]) < 105
     assert errors[outlier] < 3.0  # its camera is where the images put it, not 100 m east
     assert all(survey.names[k] not in residuals for k in NO_GPS)
+    summary = json.loads((tmp_path / "ws" / "reports" / "georeference.json").read_text())
+    assert outlier in summary["gps_outliers"] and summary["images_with_gps"] == N - len(NO_GPS)
     csv = (tmp_path / "ws" / "sparse" / "0" / "cameras_geo.csv").read_text().splitlines()
     assert csv[0].startswith("name,x_m,y_m,z_m,latitude_deg") and len(csv) == N + 1
     lat = float(csv[1].split(",")[4])
