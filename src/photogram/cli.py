@@ -281,8 +281,9 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--camera-per-image", action="store_true", help="one camera per image instead of shared")
         p.add_argument("--max-image-size", type=int, default=1600, help="longest side for feature detection")
         p.add_argument("--max-features", type=int, default=8192, help="features per image")
-        p.add_argument("--features", choices=("sift", "harris"), default="sift",
-                       help="detector: SIFT, or Harris corners with SIFT descriptors")
+        p.add_argument("--features", choices=("sift", "harris", "liop"), default="sift",
+                       help="detector: SIFT, Harris corners with SIFT descriptors, or DoG keypoints with LIOP "
+                            "descriptors (intensity order: suits thermal images)")
         p.add_argument("--dsp", action="store_true",
                        help="domain-size pooled SIFT descriptors (slower; more matches across wide baselines)")
         from photogram.thermal.options import add_thermal_arguments

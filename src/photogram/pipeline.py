@@ -51,7 +51,9 @@ class FeatureConfig:
 
     Attributes:
         sift: detector and descriptor options (``max_image_size`` is the detection size).
-        detector: "sift" (DoG + SIFT) or "harris" (Harris corners + SIFT descriptors, see ``harris``).
+        detector: "sift" (DoG + SIFT), "harris" (Harris corners + SIFT descriptors, see ``harris``) or
+            "liop" (DoG keypoints + LIOP descriptors, :mod:`photogram.features.liop`; ``sift`` sets the
+            detection size and count).
         camera_file: known intrinsics for every image (COLMAP cameras.txt line, OpenCV YAML, K file...).
         camera_model: model of cameras seeded from EXIF when no camera file is given.
         single_camera: one camera for all images of the same size (else one per image).
@@ -222,8 +224,15 @@ def _extract_image(path: Path):
             return (path.name, None, None, None, None, False,
                     f"nearly uniform thermal image ({why}): no features, left unregistered")
         detect = preprocess_for_detection(image, config.thermal)
-    features = extract_harris(detect, config.harris) if config.detector == "harris" else extract_sift(detect,
-                                                                                                    config.sift)
+    if config.detector == "liop":  # intensity-order descriptors: invariant to monotonic contrast changes
+        from photogram.features.liop import LiopOptions, extract_liop
+
+        features = extract_liop(detect, LiopOptions(max_image_size=config.sift.max_image_size,
+                                                    max_num_features=config.sift.max_num_features,
+                                                    contrast_threshold=config.sift.contrast_threshold))
+    else:
+        features = extract_harris(detect, config.harris) if config.detector == "harris" else extract_sift(
+            detect, config.sift)
     camera, prior = _camera_for(path, image, config)
     return (path.name, features.keypoints, features.descriptors, (image.shape[1], image.shape[0]), camera, prior,
             None)
@@ -258,8 +267,8 @@ def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureCon
     Unreadable images are skipped with a warning naming the file and the reason.
     """
     config = config or FeatureConfig()
-    if config.detector not in ("sift", "harris"):
-        raise ValueError(f"unknown detector {config.detector!r}; use 'sift' or 'harris'")
+    if config.detector not in ("sift", "harris", "liop"):
+        raise ValueError(f"unknown detector {config.detector!r}; use 'sift', 'harris' or 'liop'")
     start = time.perf_counter()
     report = StageReport()
     paths = list_images(image_dir)  # raises on a folder without images
@@ -307,7 +316,12 @@ def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureCon
                     shared.setdefault(size, camera_id)
                 image_id = db.add_image(name, camera_id)
             db.add_keypoints(image_id, keypoints)
-            db.add_descriptors(image_id, descriptors)
+            if config.detector == "liop":  # float32 as stored (the SIFT uint8 rule clips entries above 0.5)
+                from photogram.io.colmap_db import DescriptorType
+
+                db.add_descriptors(image_id, descriptors, descriptor_type=DescriptorType.UNDEFINED)
+            else:
+                db.add_descriptors(image_id, descriptors)
         report.processed += 1
         logger.debug("features: %s: %d keypoints", name, len(keypoints))
 

@@ -98,3 +98,17 @@ def test_per_sequence_normalisation_uses_the_range_of_all_images(tmp_path):
     assert filled.thermal.sequence_range == (float(min(f.min() for f in frames)), float(max(f.max() for f in frames)))
     with Workspace(tmp_path / "ws") as ws:
         assert run_features(ws, images, config).processed == 2
+
+
+def test_liop_detector_in_the_features_stage(tmp_path):
+    images = tmp_path / "images"
+    images.mkdir()
+    cv2.imwrite(str(images / "frame0.tiff"), _textured(0))
+    with Workspace(tmp_path / "ws") as ws:
+        run_features(ws, images, FeatureConfig(detector="liop", thermal=PreprocessOptions("normalise"), num_workers=1))
+        image_id = ws.db.image_ids()[0]
+        descriptors = ws.db.read_descriptors(image_id)
+    assert descriptors.shape[1] == 144 and len(descriptors) > 20
+    np.testing.assert_allclose(np.linalg.norm(descriptors, axis=1), 1.0, atol=0.02)
+    with pytest.raises(ValueError, match="unknown detector"):
+        run_features(Workspace(tmp_path / "ws2"), images, FeatureConfig(detector="orb", num_workers=1))

@@ -55,7 +55,8 @@ class LiopOptions:
             T = 5 grey levels on 0..255 patches); 0 turns the weighting off (all weights 1 + the number
             of unequal pairs, i.e. 7 almost everywhere).
         support_scale: the disc covers ``support_scale`` · keypoint size / 2 image pixels around a
-            keypoint of OpenCV/SIFT size ``size`` (diameter of the DoG blob's neighbourhood).
+            keypoint of OpenCV/SIFT size ``size`` (diameter of the DoG blob's neighbourhood). 12, measured:
+            on Thermitage CLAHE pairs 108 F-inliers (6: 69; SIFT: 192), on graf 1→2 the same recall as 6.
         max_image_size, max_num_features, contrast_threshold: the DoG detection of :func:`extract_liop`.
     """
 
@@ -65,7 +66,7 @@ class LiopOptions:
     radius: float = 6.0
     smoothing_sigma: float = 1.2
     weight_threshold: float = 5.0 / 255.0
-    support_scale: float = 6.0
+    support_scale: float = 12.0
     max_image_size: int = 1600
     max_num_features: int = 8192
     contrast_threshold: float = 0.02

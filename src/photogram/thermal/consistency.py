@@ -233,7 +233,7 @@ def _axes(img: np.ndarray, title: str, xlabel: str, ylabel: str, xr: tuple[float
     cv2.line(img, (x0, y0), (x0, y1), _AXIS, 1, cv2.LINE_AA)
     _put(img, title, (x0, 24), 0.55)
     _put(img, xlabel, (x0 + (x1 - x0) // 2 - 4 * len(xlabel), _H - 14))
-    _put(img, ylabel, (6, 34), 0.4)
+    _put(img, ylabel, (x0 + 8, 54), 0.42)  # inside the top-left corner of the axes
     for k in range(5):
         fx = x0 + (x1 - x0) * k / 4
         fy = y0 - (y0 - y1) * k / 4
