@@ -205,7 +205,9 @@ def main() -> int:
           f"median {t0['spread']['std']['median']:.2f}, at random pixels {sanity['median_random_pixel_spread']:.2f} "
           f"({'passed' if sanity['passed'] else 'FAILED'}); per-image offsets of the raw counts "
           f"{drift['offset_range'][0]:.0f} .. {drift['offset_range'][1]:.0f}, spread after removing them "
-          f"{drift['spread_std_after']['median']:.2f}; best pair r = {t0['view_vs_view']['correlation']:.3f}")
+          f"{drift['spread_std_after']['median']:.2f} (random pixels "
+          f"{(sanity.get('offset_corrected') or {}).get('median_random_pixel_spread', float('nan')):.2f}); best pair "
+          f"r = {t0['view_vs_view']['correlation']:.3f}")
 
     focal_error = float("nan")
     if not args.skip_uncalibrated:

@@ -174,8 +174,11 @@ def test_per_image_offsets_recover_a_raw_count_drift(tmp_path):
     np.testing.assert_allclose(got, want - want.mean(), atol=0.6)
     assert np.median(temps.std[temps.count >= 2]) > 20  # the raw values disagree across views ...
     assert np.median(temps.std_corrected[temps.count >= 2]) < 0.6  # ... by the drift only
-    report = consistency_report(temps)
+    images = {i: cv2.imread(str(tmp_path / f"v{i - 1}.png"), cv2.IMREAD_UNCHANGED).astype(float) for i in (1, 2, 3)}
+    report = consistency_report(temps, random_pixel_spread(temps, images, np.random.default_rng(1)))
     assert report["image_offsets"]["offset_std"] == pytest.approx(np.std(want), abs=0.6)
+    corrected = report["sanity"]["offset_corrected"]
+    assert corrected["passed"] and corrected["median_point_spread"] < 0.1 * corrected["median_random_pixel_spread"]
     write_thermal_ply(tmp_path / "t.ply", temps)
     ply = read_ply(tmp_path / "t.ply")
     np.testing.assert_allclose(ply["temperature"], temps.median.astype(np.float32))  # measured values unchanged

@@ -197,6 +197,16 @@ def consistency_report(temperatures: PointTemperatures, random_spread: RandomPix
                   "passed": bool(med_point is not None and med_random is not None and med_point < med_random),
                   "what": "median over points seen >= 2 times of the std of their samples, against the std of the "
                           "same observations moved to random pixels of the same images"}
+        if t.image_offsets and t.std_corrected is not None:  # the same comparison without the per-image drift
+            shift = np.array([t.image_offsets.get(int(i), 0.0) for i in t.obs_image])
+            rnd = robust_point_statistics(random_spread.samples - shift, t.obs_point, len(t.point3d_ids))
+            rnd_std = np.where(rnd["count"] >= 2, rnd["std"], np.nan)
+            pt_std = np.where(multi, t.std_corrected, np.nan)
+            ok = np.isfinite(pt_std) & np.isfinite(rnd_std)
+            if ok.any():
+                a, b = float(np.median(pt_std[ok])), float(np.median(rnd_std[ok]))
+                sanity["offset_corrected"] = {"median_point_spread": a, "median_random_pixel_spread": b,
+                                              "ratio": a / b if b else None, "passed": a < b}
     return {
         "unit": t.unit,
         "points": len(t.point3d_ids),

@@ -100,8 +100,10 @@ def thermal_summary_lines(document: dict) -> list[str]:
         drift = model.get("image_offsets") or {}
         if drift:
             lo, hi = drift["offset_range"]
+            corrected = sanity.get("offset_corrected") or {}
             lines.append(f"  per-image offsets (drift of the values between images) {lo:.4g} .. {hi:.4g}; spread after "
-                         f"removing them: median {drift['spread_std_after'].get('median', float('nan')):.4g}")
+                         f"removing them: median {drift['spread_std_after'].get('median', float('nan')):.4g}, at "
+                         f"random pixels {corrected.get('median_random_pixel_spread', float('nan')):.4g}")
         if view.get("correlation") is not None:
             lines.append(f"  view vs view: {view['image_a']} / {view['image_b']}: {view['shared_points']} shared "
                          f"points, r = {view['correlation']:.3f}; PLY with temperatures: {model['ply']}")
