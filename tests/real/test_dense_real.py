@@ -115,15 +115,12 @@ def test_templering_with_ground_truth_cameras(tmp_path) -> None:
 def test_fountain_reconstructed_then_dense(tmp_path) -> None:
     images = _dataset("strecha-fountain-P11") / "images"
     ws = tmp_path / "ws"
+    dense_options = ["--dense-size", "480", "--mesh-method", "sdf", "--quiet"]
     run = subprocess.run([sys.executable, "-m", "photogram.cli", "reconstruct", str(images), "-o", str(ws),
-                          "--max-image-size", "600", "--no-report", "--quiet"], capture_output=True, text=True,
-                         timeout=900)
+                          "--max-image-size", "600", "--no-report", "--dense", *dense_options], capture_output=True,
+                         text=True, timeout=900)
     assert run.returncode == 0, run.stderr
-    dense = [sys.executable, "-m", "photogram.cli", "dense", str(ws), "--dense-size", "480", "--mesh-method", "sdf",
-             "--quiet"]
-    run = subprocess.run(dense, capture_output=True, text=True, timeout=900)
-    assert run.returncode == 0, run.stderr
-    print("\n  fountain-P11, depth maps at 480 px:\n" + run.stdout)
+    print("\n  fountain-P11, reconstructed at 600 px, depth maps at 480 px:\n" + run.stdout)
     report = json.loads((ws / "reports" / "dense.json").read_text())
     assert report["num_points"] > 50000
     assert report["median_reprojection_px"] < 1.0
@@ -133,5 +130,7 @@ def test_fountain_reconstructed_then_dense(tmp_path) -> None:
     for name in ("dense_fused.png", "dense_mesh.png"):
         assert (ws / "reports" / name).is_file()
     assert (ws / "dense" / "0" / "meshed.obj").is_file()
-    again = subprocess.run([*dense, "--no-mesh"], capture_output=True, text=True, timeout=900)
-    assert again.returncode == 0 and "(0 computed, 11 reused)" in again.stdout, again.stdout
+    # photogram dense on the same workspace finds every depth map done
+    again = subprocess.run([sys.executable, "-m", "photogram.cli", "dense", str(ws), "--no-mesh", *dense_options],
+                           capture_output=True, text=True, timeout=900)
+    assert again.returncode == 0 and "(0 computed, 11 reused)" in again.stdout, again.stdout + again.stderr
