@@ -1,8 +1,8 @@
 """Peak memory of `photogram reconstruct` as the number of images grows (issue 13, resource bounds).
 
 fountain-P11 at full resolution (3072x2048, features on the full image), then the same set repeated
-2x and 4x under new names (each copy re-encoded with one pixel changed, so it is not skipped as a
-byte-identical duplicate). Sequential matching (window 10) keeps the pair count linear in N. Features
+2x and 4x under new names (each copy one grey level brighter, so it is not skipped as a byte-identical
+duplicate). Sequential matching (window 10) keeps the pair count linear in N. Features
 are streamed to the database one image at a time and each matching process caches at most 64 images'
 features, so memory grows with N only through the mapper's tracks and model.
 
@@ -35,8 +35,8 @@ def _copies(source: Path, out: Path, copies: int) -> None:
     for path in sorted(source.glob("*.jpg")):
         image = cv2.imread(str(path))
         for c in range(copies):
-            if c:
-                image[0, 0, 0] ^= 1  # a different file, the same picture
+            if c:  # a different file (not skipped as a byte-identical copy), the same picture
+                image = cv2.add(image, 1)
             cv2.imwrite(str(out / f"{path.stem}_c{c}.jpg"), image, [cv2.IMWRITE_JPEG_QUALITY, 95])
 
 
