@@ -8,7 +8,7 @@ import sys
 
 # modules of photogram.commands, each with register(commands); one line per command family
 COMMAND_MODULES: tuple[str, ...] = ("calibrate", "undistort", "homography", "mosaic", "report", "dense",
-                                    "georegister")
+                                    "georegister", "radiance")
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:

@@ -19,10 +19,6 @@ from photogram.geometry.rigid import Rigid3, umeyama
 from photogram.geometry.rotation import relative_rotation_error_deg
 from photogram.scene.reconstruction import Reconstruction
 
-# OpenGL camera axes (x right, y up, z backwards) to ours (x right, y down, z forward)
-_GL_TO_CV = np.diag([1.0, -1.0, -1.0])
-
-
 @dataclass
 class GroundTruthCamera:
     """cam_from_world and (optionally) the focal length in pixels."""
@@ -153,19 +149,21 @@ def read_ground_truth(spec: str) -> dict[str, GroundTruthCamera]:
 def read_nerf_transforms(path: Path, width: int | None = None) -> dict[str, GroundTruthCamera]:
     """Cameras of a nerfstudio/Blender ``transforms.json`` (OpenGL camera-to-world matrices), keyed by
     image file name (``file_path`` + ``.png`` when it has no extension). The focal length comes from
-    ``camera_angle_x`` (f = W / (2 tan(angle / 2))) when ``width`` or ``w`` is known."""
+    ``camera_angle_x`` (f = W / (2 tan(angle / 2))) when ``width`` or ``w`` is known. The poses go through
+    the one OpenGL→OpenCV converter, :func:`photogram.radiance.rays.cam_from_world_from_opengl`."""
+    from photogram.radiance.rays import cam_from_world_from_opengl
+
     data = json.loads(Path(path).read_text())
     w = width or data.get("w")
     angle = data.get("camera_angle_x")
     focal = 0.5 * w / np.tan(0.5 * angle) if (w and angle) else None
     out = {}
     for frame in data["frames"]:
-        c2w = np.asarray(frame["transform_matrix"], dtype=np.float64)[:3]
-        world_from_cam = Rigid3(c2w[:, :3] @ _GL_TO_CV, c2w[:, 3])
+        cam_from_world = cam_from_world_from_opengl(np.asarray(frame["transform_matrix"], dtype=np.float64))
         name = Path(frame["file_path"]).name
         if not Path(name).suffix:
             name += ".png"
-        out[name] = GroundTruthCamera(world_from_cam.inverse(), focal)
+        out[name] = GroundTruthCamera(cam_from_world, focal)
     return out
 
 

@@ -1,0 +1,326 @@
+"""Posed views for a radiance field: from a photogram workspace (a COLMAP model) or a ``transforms.json``.
+
+A :class:`ViewSet` holds, per view, the camera at the working size, the pose, the colours (premultiplied
+by alpha when the image has one, so that any background can be composited later), the alpha and an
+optional per-pixel temperature; and the scene box (from the sparse points of a model, else from the
+cameras). :func:`ray_table` turns views into one table of unit-frame rays for training.
+
+Errors name the file and the problem: a workspace without a model, images whose size is not their
+camera's (or, in a ``transforms.json`` without ``w``/``h``, images of mixed sizes), a frame without a
+focal length, a missing image or temperature file.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from photogram.camera import Camera
+from photogram.geometry.rigid import Rigid3
+from photogram.io.images import IMAGE_EXTENSIONS, downscale_for_features, read_image
+from photogram.radiance import require_torch
+from photogram.radiance.rays import (
+    SceneBox,
+    bounds_from_cameras,
+    bounds_from_points,
+    camera_rays,
+    read_transforms,
+    to_float_rgba,
+)
+
+torch = require_torch()
+
+__all__ = ["View", "ViewSet", "load_transforms_views", "load_views", "load_workspace_views", "parse_names",
+           "ray_table"]
+
+
+@dataclass
+class View:
+    """One posed image at the working size.
+
+    Attributes:
+        name: image file name; camera: its camera (rescaled to the working size); cam_from_world: pose.
+        colour: (H, W, 3) float32 RGB, premultiplied by ``alpha`` when there is one.
+        alpha: (H, W) float32 or None (opaque).
+        temperature: (H, W) float32 per-pixel temperature (in ``ViewSet.temperature_unit``) or None.
+    """
+
+    name: str
+    camera: Camera
+    cam_from_world: Rigid3
+    colour: np.ndarray
+    alpha: np.ndarray | None = None
+    temperature: np.ndarray | None = None
+
+    def rgb(self, background) -> np.ndarray:
+        """(H, W, 3) the image over a constant background colour (or grey level)."""
+        if self.alpha is None:
+            return self.colour
+        bg = np.broadcast_to(np.asarray(background, dtype=np.float32), (3,))
+        return (self.colour + bg * (1.0 - self.alpha[..., None])).astype(np.float32)
+
+
+@dataclass
+class ViewSet:
+    """Views and the scene box they share."""
+
+    views: list[View]
+    box: SceneBox
+    source: str = ""
+    temperature_unit: str | None = None
+    box_from: str = ""
+    notes: list[str] = field(default_factory=list)
+
+    def names(self) -> list[str]:
+        return [v.name for v in self.views]
+
+    def subset(self, names: list[str]) -> ViewSet:
+        """The views named (in that order). Raises KeyError naming the missing ones."""
+        by_name = {v.name: v for v in self.views}
+        missing = [n for n in names if n not in by_name]
+        if missing:
+            raise KeyError(f"{self.source}: no view named {', '.join(missing)} (have {', '.join(sorted(by_name))})")
+        return ViewSet([by_name[n] for n in names], self.box, self.source, self.temperature_unit, self.box_from,
+                       list(self.notes))
+
+
+def parse_names(spec: str | list[str] | None) -> list[str] | None:
+    """Frame names from ``"r_0,r_1"``, ``"r_0..r_19"`` (a numbered range) or a list; ``.png`` added where a
+    name has no extension. None stays None."""
+    if spec is None:
+        return None
+    parts = spec if isinstance(spec, list) else [p for p in spec.replace(" ", ",").split(",") if p]
+    out: list[str] = []
+    for part in parts:
+        if ".." in part:
+            a, b = part.split("..", 1)
+            stem_a, stem_b = Path(a).stem, Path(b).stem
+            prefix = stem_a.rstrip("0123456789")
+            if not prefix or stem_b.rstrip("0123456789") != prefix:
+                raise ValueError(f"frame range {part!r}: use PREFIX<start>..PREFIX<end>, e.g. r_0..r_19")
+            ext = Path(a).suffix or ".png"
+            out += [f"{prefix}{i}{ext}" for i in range(int(stem_a[len(prefix):]), int(stem_b[len(prefix):]) + 1)]
+        else:
+            out.append(part if Path(part).suffix else part + ".png")
+    return out
+
+
+def _load_image(path: Path, camera: Camera, max_size: int | None) -> tuple[Camera, np.ndarray, np.ndarray | None]:
+    image = read_image(path)
+    h, w = image.shape[:2]
+    if (w, h) != (camera.width, camera.height):
+        raise ValueError(f"{path}: the image is {w}x{h} but its camera is {camera.width}x{camera.height} "
+                         "(images of mixed sizes: give each size its own camera, or resize the images)")
+    rgb, alpha = to_float_rgba(image)
+    colour = rgb * alpha[..., None] if alpha is not None else rgb
+    if max_size and max(w, h) > max_size:
+        colour, _scale_xy = downscale_for_features(colour, max_size)
+        if alpha is not None:
+            alpha, _ = downscale_for_features(alpha, max_size)
+        camera = camera.rescaled(max_size / max(w, h))
+        if (colour.shape[1], colour.shape[0]) != (camera.width, camera.height):  # pragma: no cover - defensive
+            raise ValueError(f"{path}: resized image {colour.shape[1]}x{colour.shape[0]} does not match the camera")
+    return camera, np.ascontiguousarray(colour, dtype=np.float32), (None if alpha is None else
+                                                                    np.ascontiguousarray(alpha, dtype=np.float32))
+
+
+def _load_temperature(folder: Path, name: str, size: tuple[int, int]) -> np.ndarray:
+    """The per-pixel temperature image of ``name`` in ``folder`` (same stem, any image extension), as
+    stored (float TIFF / PFM / 16-bit), first channel, resized to ``size`` (W, H)."""
+    stem = Path(name).stem
+    candidates = [p for p in sorted(folder.glob(stem + ".*")) if p.suffix.lower() in IMAGE_EXTENSIONS]
+    if not candidates:
+        raise FileNotFoundError(f"{folder}: no temperature image for {name} (expected {stem}.<tif|pfm|png>)")
+    values = read_image(candidates[0])
+    values = (values[..., 0] if values.ndim == 3 else values).astype(np.float32)
+    if (values.shape[1], values.shape[0]) != tuple(size):
+        values = cv2.resize(values, tuple(size), interpolation=cv2.INTER_AREA)
+    return values
+
+
+def _largest_model(ws) -> int:
+    from photogram.io.colmap_model import read_model
+
+    best, best_count = None, -1
+    for k in ws.model_indices():
+        try:
+            count = len(read_model(ws.sparse_dir(k, create=False)).registered_image_ids())
+        except (ValueError, FileNotFoundError):
+            continue
+        if count > best_count:
+            best, best_count = k, count
+    if best is None:
+        raise FileNotFoundError(f"{ws.root}: the workspace has no sparse model (no sparse/<k>/ with cameras, "
+                                "images and points); run 'photogram reconstruct' first")
+    return best
+
+
+def load_workspace_views(workspace: str | os.PathLike, names: list[str] | None = None, max_size: int | None = None,
+                         model: int | None = None, image_dir: str | os.PathLike | None = None,
+                         temperature_dir: str | os.PathLike | None = None) -> ViewSet:
+    """The registered images of a workspace model (default: the one with the most registered images).
+
+    Cameras of any model are used as they are (rays undistort through ``Camera.cam_from_img``); the
+    scene box comes from the model's sparse points (:func:`~photogram.radiance.rays.bounds_from_points`).
+
+    Raises:
+        FileNotFoundError: not a workspace, no model, no image folder known.
+        ValueError: an image whose size is not its camera's.
+    """
+    from photogram.io.colmap_model import read_model
+    from photogram.io.workspace import Workspace
+
+    root = Path(workspace)
+    if not (root / Workspace.DATABASE_NAME).is_file():
+        raise FileNotFoundError(f"{root}: not a photogram workspace (no {Workspace.DATABASE_NAME})")
+    ws = Workspace(root, readonly=True)
+    k = _largest_model(ws) if model is None else int(model)
+    folder = ws.sparse_dir(k, create=False)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"{root}: no model {k} (no {folder}); run 'photogram reconstruct' first")
+    rec = read_model(folder)
+    if image_dir is None:
+        record = ws.stage_record("features") or {}
+        image_dir = (record.get("info") or {}).get("image_dir")
+        if image_dir is None:
+            raise FileNotFoundError(f"{root}: the workspace does not record its image folder; pass --images")
+    registered = {rec.images[i].name: i for i in rec.registered_image_ids()}
+    wanted = sorted(registered) if names is None else names
+    missing = [n for n in wanted if n not in registered]
+    if missing:
+        raise KeyError(f"{folder}: images not registered in model {k}: {', '.join(missing)}")
+    views = []
+    for name in wanted:
+        im = rec.images[registered[name]]
+        camera, colour, alpha = _load_image(Path(image_dir) / name, rec.cameras[im.camera_id], max_size)
+        temp = (_load_temperature(Path(temperature_dir), name, (camera.width, camera.height))
+                if temperature_dir else None)
+        views.append(View(name, camera, im.cam_from_world, colour, alpha, temp))
+    xyz = np.array([p.xyz for p in rec.points3d.values()]).reshape(-1, 3)
+    if len(xyz) >= 10:
+        box, box_from = bounds_from_points(xyz), f"{len(xyz)} sparse points of model {k}"
+    else:
+        box = bounds_from_cameras([v.camera for v in views], [v.cam_from_world for v in views])
+        box_from = "the cameras"
+    return ViewSet(views, box, f"{root} model {k}", "as stored" if temperature_dir else None, box_from)
+
+
+def load_transforms_views(path: str | os.PathLike, names: list[str] | None = None, max_size: int | None = None,
+                          temperature_dir: str | os.PathLike | None = None, box: SceneBox | None = None) -> ViewSet:
+    """The frames of a ``transforms.json`` (all, or those named), box from the cameras of all frames.
+
+    Raises:
+        FileNotFoundError / ValueError: see :func:`~photogram.radiance.rays.read_transforms`; images of
+        mixed sizes where the file gives no ``w``/``h``; an image whose size is not its frame's.
+    """
+    frames = read_transforms(path)
+    by_name = {f.name: f for f in frames}
+    wanted = [f.name for f in frames if f.image_path.is_file()] if names is None else names
+    missing = [n for n in wanted if n not in by_name]
+    if missing:
+        raise KeyError(f"{path}: no frame named {', '.join(missing)}")
+    sizes = {(by_name[n].camera.width, by_name[n].camera.height) for n in wanted}
+    if len(sizes) > 1:
+        raise ValueError(f"{path}: images of mixed sizes ({', '.join(f'{w}x{h}' for w, h in sorted(sizes))}); "
+                         "one transforms.json camera needs one image size")
+    views = []
+    for name in wanted:
+        fr = by_name[name]
+        if not fr.image_path.is_file():
+            raise FileNotFoundError(f"{path}: image {fr.image_path} of frame {name} does not exist")
+        camera, colour, alpha = _load_image(fr.image_path, fr.camera, max_size)
+        temp = (_load_temperature(Path(temperature_dir), name, (camera.width, camera.height))
+                if temperature_dir else None)
+        views.append(View(name, camera, fr.cam_from_world, colour, alpha, temp))
+    if box is None:
+        box = bounds_from_cameras([f.camera for f in frames], [f.cam_from_world for f in frames])
+        box_from = f"the {len(frames)} cameras of {Path(path).name}"
+    else:
+        box_from = "given"
+    return ViewSet(views, box, str(path), "as stored" if temperature_dir else None, box_from)
+
+
+def load_views(source: str | os.PathLike, names: list[str] | None = None, max_size: int | None = None,
+               model: int | None = None, image_dir: str | os.PathLike | None = None,
+               temperature_dir: str | os.PathLike | None = None) -> ViewSet:
+    """Views of a workspace folder or a ``transforms.json`` file (see the two loaders)."""
+    p = Path(source)
+    if p.is_dir():
+        return load_workspace_views(p, names, max_size, model, image_dir, temperature_dir)
+    if p.suffix.lower() == ".json" or p.is_file():
+        return load_transforms_views(p, names, max_size, temperature_dir)
+    raise FileNotFoundError(f"{p}: neither a workspace folder nor a transforms.json file")
+
+
+def view_rays(view: View, box: SceneBox) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Unit-frame rays of every pixel of a view, row-major: origins (N, 3), unit directions (N, 3)
+    (float32) and z_per_t (N,) (camera depth per unit of ray length)."""
+    o, d, z = camera_rays(view.camera, view.cam_from_world)
+    o = box.to_unit(o)  # directions keep their length: the unit frame only shifts and scales
+    return (torch.from_numpy(o.astype(np.float32)), torch.from_numpy(d.astype(np.float32)),
+            torch.from_numpy(z.astype(np.float32)))
+
+
+def ray_table(views: ViewSet) -> dict[str, torch.Tensor]:
+    """All pixels of all views as rays: "origins", "directions" (N, 3), "colour" (N, 3) (premultiplied),
+    "alpha" (N,) (ones without alpha), "temperature" (N,) when every view has one, and "view" (N,) index."""
+    cols = {"origins": [], "directions": [], "colour": [], "alpha": [], "temperature": [], "view": []}
+    has_temp = all(v.temperature is not None for v in views.views)
+    for i, v in enumerate(views.views):
+        o, d, _ = view_rays(v, views.box)
+        cols["origins"].append(o)
+        cols["directions"].append(d)
+        cols["colour"].append(torch.from_numpy(v.colour.reshape(-1, 3)))
+        cols["alpha"].append(torch.from_numpy(v.alpha.reshape(-1)) if v.alpha is not None
+                             else torch.ones(v.colour.shape[0] * v.colour.shape[1]))
+        if has_temp:
+            cols["temperature"].append(torch.from_numpy(v.temperature.reshape(-1)))
+        cols["view"].append(torch.full((len(o),), i, dtype=torch.long))
+    out = {k: torch.cat(c) for k, c in cols.items() if c}
+    good = torch.isfinite(out["origins"]).all(1) & torch.isfinite(out["directions"]).all(1)
+    return {k: t[good] for k, t in out.items()} if not bool(good.all()) else out
+
+
+def visual_hull(views: ViewSet, lo: np.ndarray, hi: np.ndarray, resolution: tuple[int, int, int],
+                alpha_threshold: float = 0.02) -> np.ndarray | None:
+    """Cells of a grid over the unit-frame box ``lo``..``hi`` that every view with alpha sees as
+    foreground or does not see (shape from silhouettes, Laurentini 1994), a safe start for the
+    occupancy: a cell whose centre projects, in some view, onto pixels that are all background
+    (alpha below ``alpha_threshold`` over the cell's footprint) is empty.
+
+    Returns:
+        (Rx, Ry, Rz) bool, True where the scene may be; None when no view has alpha.
+    """
+    with_alpha = [v for v in views.views if v.alpha is not None]
+    if not with_alpha:
+        return None
+    res = np.asarray(resolution)
+    cell = (np.asarray(hi) - np.asarray(lo)) / res
+    axes = [np.asarray(lo)[i] + (np.arange(r) + 0.5) * cell[i] for i, r in enumerate(res)]
+    centres_unit = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    centres = centres_unit * views.box.scale + views.box.centre
+    keep = np.ones(len(centres), dtype=bool)
+    radius_world = 0.5 * float(np.linalg.norm(cell)) * views.box.scale
+    for v in with_alpha:
+        pc = v.cam_from_world.apply(centres)
+        z = pc[:, 2]
+        front = z > 1e-9
+        px = np.full((len(pc), 2), -1.0)
+        px[front] = v.camera.img_from_cam(pc[front])
+        # the cell's footprint in pixels at the median depth, for a conservative (dilated) silhouette
+        r = math.ceil(v.camera.focal_length * radius_world / max(float(np.median(z[front])) if front.any() else 1.0,
+                                                                     1e-9))
+        fg = (v.alpha >= alpha_threshold).astype(np.uint8)
+        fg = cv2.dilate(fg, np.ones((2 * r + 1, 2 * r + 1), np.uint8)) if r > 0 else fg
+        inside = front & np.all(np.isfinite(px), axis=1) & (px[:, 0] >= 0) & (px[:, 1] >= 0) \
+            & (px[:, 0] < v.camera.width) & (px[:, 1] < v.camera.height)
+        ix = np.clip(px[inside].astype(np.int64), 0, [v.camera.width - 1, v.camera.height - 1])
+        background = np.zeros(len(pc), dtype=bool)
+        background[inside] = fg[ix[:, 1], ix[:, 0]] == 0
+        keep &= ~background
+    return keep.reshape(tuple(res))
