@@ -153,14 +153,39 @@ def read_nerf_transforms(path: Path, width: int | None = None) -> dict[str, Grou
     the one OpenGL→OpenCV converter, :func:`photogram.radiance.rays.cam_from_world_from_opengl`."""
     from photogram.radiance.rays import cam_from_world_from_opengl
 
-    data = json.loads(Path(path).read_text())
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as err:
+        raise ValueError(f"{path}: not a text file (byte {err.start} is not UTF-8)") from None
+    except json.JSONDecodeError as err:
+        raise ValueError(f"{path}: not valid JSON at line {err.lineno}, column {err.colno}: {err.msg}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("frames"), list):
+        raise ValueError(f"{path}: a transforms.json is an object with a list of 'frames'")
     w = width or data.get("w")
     angle = data.get("camera_angle_x")
-    focal = 0.5 * w / np.tan(0.5 * angle) if (w and angle) else None
+    focal = None
+    if w and angle is not None:
+        if not isinstance(angle, (int, float)) or isinstance(angle, bool) or not 0 < angle < np.pi:
+            raise ValueError(f"{path}: camera_angle_x must be an angle in (0, pi) radians, got {angle!r}")
+        if not isinstance(w, (int, float)) or isinstance(w, bool) or w <= 0:
+            raise ValueError(f"{path}: w must be a positive image width, got {w!r}")
+        focal = 0.5 * w / np.tan(0.5 * angle)
     out = {}
-    for frame in data["frames"]:
-        cam_from_world = cam_from_world_from_opengl(np.asarray(frame["transform_matrix"], dtype=np.float64))
-        name = Path(frame["file_path"]).name
+    for k, frame in enumerate(data["frames"]):
+        try:
+            name = Path(str(frame["file_path"])).name
+            matrix = np.asarray(frame["transform_matrix"], dtype=np.float64)
+        except (KeyError, TypeError, ValueError) as err:
+            raise ValueError(f"{path}: frame {k}: needs 'file_path' and a 4x4 numeric 'transform_matrix' "
+                             f"({type(err).__name__}: {err})") from None
+        if matrix.shape != (4, 4) or not np.all(np.isfinite(matrix)):
+            raise ValueError(f"{path}: frame {k}: transform_matrix must be a finite 4x4 matrix, got shape "
+                             f"{matrix.shape}")
+        try:
+            cam_from_world = cam_from_world_from_opengl(matrix)
+        except ValueError as err:
+            raise ValueError(f"{path}: frame {k}: {err}") from None
         if not Path(name).suffix:
             name += ".png"
         out[name] = GroundTruthCamera(cam_from_world, focal)

@@ -214,7 +214,7 @@ def _extract_image(path: Path):
     try:
         image = read_image(path)
     except ImageReadError as err:
-        return path.name, None, None, None, None, False, str(err)
+        return path.name, None, None, None, None, False, str(getattr(err, "problem", err))
     detect = image
     if config.thermal is not None:  # detection on a contrast-stretched copy; the file's values stay as they are
         from photogram.thermal.preprocess import is_nearly_uniform, preprocess_for_detection
