@@ -317,12 +317,11 @@ def read_metashape_calibration(path: PathLike, width: int | None = None, height:
     (p1_opencv = p2, p2_opencv = p1). The result is PINHOLE (no distortion), OPENCV (k1, k2, p1, p2)
     or FULL_OPENCV (k3 non-zero).
 
-    Checked on the Thermitage DUNR TIR calibration (the 45 images of ``benchmarks/thermal.py``, re-mapped
-    with each reading): a
-    self-calibrating bundle adjustment started from this reading moves OpenCV's (p1, p2) to
-    (4.4e-4, −7.1e-4), next to the swapped values (9.3e-5, −6.4e-4) and far from the unswapped
-    (−6.4e-4, 9.3e-5); with the camera held fixed the two readings differ by 0.002° in relative
-    rotation and 0.2 mm at the check points (the tangential terms move the corners by < 0.4 px there).
+    Checked on the Thermitage DUNR TIR calibration (the 45 images of ``benchmarks/thermal.py``,
+    re-mapped with each reading): a self-calibrating bundle adjustment started from this reading moves
+    OpenCV's (p1, p2) to (4.4e-4, −7.1e-4), next to the swapped values (9.3e-5, −6.4e-4) and far from
+    the unswapped (−6.4e-4, 9.3e-5); with the camera held fixed the two readings differ by 0.002° in
+    relative rotation and 0.2 mm at the check points (the tangential terms move the corners < 0.4 px).
 
     Raises:
         ValueError: naming the file: invalid XML, not a ``<calibration>``, a projection other than
