@@ -371,7 +371,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     ev = commands.add_parser("evaluate", help="compare a model with ground-truth cameras")
     ev.add_argument("workspace", help="workspace (or a model folder)")
-    ev.add_argument("--gt", required=True, help="strecha:DIR | middlebury:PAR | nerf:JSON | colmap:DIR")
+    ev.add_argument("--gt", required=True,
+                    help="strecha:DIR | middlebury:PAR | nerf:JSON | colmap:DIR | metashape:CAMERAS.xml")
     ev.add_argument("--model", type=int, default=0, help="model index in the workspace (default 0)")
     ev.add_argument("--json", action="store_true", help="print JSON")
     ev.set_defaults(func=_cmd_evaluate)
