@@ -19,6 +19,7 @@ from photogram.geometry.rigid import Rigid3, umeyama
 from photogram.geometry.rotation import relative_rotation_error_deg
 from photogram.scene.reconstruction import Reconstruction
 
+
 @dataclass
 class GroundTruthCamera:
     """cam_from_world and (optionally) the focal length in pixels."""
