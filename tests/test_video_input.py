@@ -47,7 +47,7 @@ def test_frames_by_step_are_written_once(room_video, tmp_path) -> None:
 def test_not_a_video_is_a_clear_error(tmp_path) -> None:
     bad = tmp_path / "clip.mp4"
     bad.write_bytes(b"\x00" * 64)
-    with pytest.raises(ValueError, match="clip.mp4"):
+    with pytest.raises(ValueError, match=r"clip\.mp4"):
         extract_video_frames(bad, tmp_path / "frames")
 
 

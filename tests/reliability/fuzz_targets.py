@@ -230,6 +230,6 @@ def run_one(target: Target, folder: Path, choices: list[int]) -> str | None:
         names = {path.name, str(path), path.parent.name}
         if not any(n in str(err) for n in names):
             return f"{target.name}: ValueError without the file name: {err!r}"
-    except Exception as err:  # noqa: BLE001 - this is what the fuzzer is for
+    except Exception as err:
         return f"{target.name}: unhandled {type(err).__name__}: {err}"
     return None

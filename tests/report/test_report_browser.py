@@ -5,9 +5,9 @@ from __future__ import annotations
 import time
 
 import pytest
+from tests.report.browser import canvas_foreground_fraction, chromium_driver, console_errors
 
 from photogram.report import write_report
-from tests.report.browser import canvas_foreground_fraction, chromium_driver, console_errors
 
 pytestmark = pytest.mark.slow
 

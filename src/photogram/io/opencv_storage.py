@@ -101,7 +101,8 @@ def _parse_xml(text: str, path: Path) -> dict[str, Any]:
         root = ET.fromstring(text)
     except ET.ParseError as err:
         line, column = err.position
-        raise ValueError(f"{path}: not a valid OpenCV FileStorage file (XML at line {line}, column {column + 1})") from None
+        raise ValueError(f"{path}: not a valid OpenCV FileStorage file (XML at line {line}, "
+                         f"column {column + 1})") from None
     if root.tag != "opencv_storage":
         raise ValueError(f"{path}: the XML root is <{root.tag}>, not <opencv_storage>")
     try:
