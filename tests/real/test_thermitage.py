@@ -172,3 +172,27 @@ def test_uncalibrated_route_recovers_the_focal_length(calibrated, tmp_path):
     # worse regression still fails.
     ev = evaluate(best, read_ground_truth(f"metashape:{CAMERAS_XML}"))
     assert ev.relative_rotation_error_median_deg < 15.0
+
+
+def test_thermal_report_opens_in_chromium(calibrated, tmp_path):
+    """The thermal workspace's report.html (issue 11): the thermal section, and the viewer coloured by
+    temperature with its colour bar, in headless Chromium without console errors."""
+    from tests.report.browser import canvas_foreground_fraction, chromium_driver, console_errors
+
+    from photogram.report import write_report
+
+    root, _, _, _, _ = calibrated
+    report = write_report(root / "ws", tmp_path / "report.html", image_dir=TIFFS)
+    page = report.read_text()
+    assert "thermal" in page.lower() and "temperature" in page
+    driver = chromium_driver()
+    try:
+        driver.get(report.resolve().as_uri())
+        assert driver.execute_script("return !!(window.photogramViewer && window.photogramViewer.ready)")
+        driver.execute_script("window.photogramViewer.setColour('temperature')")
+        assert driver.find_elements("css selector", ".pg-colourbar"), "no colour bar for the temperature"
+        assert canvas_foreground_fraction(driver, tmp_path / "thermal-viewer.png") > 0.003
+        assert driver.execute_script("return document.querySelectorAll('.plot svg').length") >= 5
+        assert not console_errors(driver), console_errors(driver)
+    finally:
+        driver.quit()
