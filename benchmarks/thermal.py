@@ -13,8 +13,8 @@ lab calibration, the uncalibrated route, and LIOP against SIFT on Oxford graf 1â
    (metres), and the temperatures: per-point spread across views against the random-pixel spread,
    before and after removing the per-image drift of the raw counts.
 3. Without the calibration: ``--intrinsics unknown`` (projective reconstruction, auto-calibration,
-   self-calibrating BA) at the table's cost, registered images (against the main run's) and the
-   focal length against the lab's 767.128 px.
+   self-calibrating BA) at the main run's cost (``--uncalibrated-cost table``: the table's), registered
+   images (against the main run's), the focal length against the lab's 767.128 px, and its rotations.
 4. LIOP vs SIFT descriptors on the same DoG keypoints of graf 1â†’2: recall and precision under the
    ground-truth homography (3 px).
 
@@ -142,6 +142,8 @@ def main() -> int:
     parser.add_argument("--table-features", type=int, default=1536, help="SIFT features per image in the table runs")
     parser.add_argument("--table-window", type=int, default=7,
                         help="sequential pairs within this many images in the table runs (0: exhaustive)")
+    parser.add_argument("--uncalibrated-cost", choices=("main", "table"), default="main",
+                        help="features and pairs of the uncalibrated run: the main run's (default) or the table's")
     parser.add_argument("--skip-uncalibrated", action="store_true")
     args = parser.parse_args()
     images, camera, cameras_xml = _paths()
@@ -211,8 +213,9 @@ def main() -> int:
 
     focal_error = float("nan")
     if not args.skip_uncalibrated:
-        models, report, seconds, _, _ = _reconstruct(images, work / "uncalibrated",
-                                                     ["--workers", str(args.workers), "--quiet", "--no-report", *cheap,
+        cost = cheap if args.uncalibrated_cost == "table" else []
+        models, report, seconds, _, _ = _reconstruct(images, work / f"uncalibrated-{args.uncalibrated_cost}",
+                                                     ["--workers", str(args.workers), "--quiet", "--no-report", *cost,
                                                       "--thermal-preprocess", args.main, "--intrinsics", "unknown"])
         best = _largest(models)
         if best is None:
@@ -222,7 +225,8 @@ def main() -> int:
             focal_error = 100.0 * (camera_u.focal_length - LAB_FOCAL) / LAB_FOCAL
             same = len(set(best.registered_image_ids()) & set(rec.registered_image_ids()))
             ev_u = evaluate(best, truth)
-            print(f"\nuncalibrated route (--intrinsics unknown): {len(best.registered_image_ids())}/45 registered "
+            print(f"\nuncalibrated route (--intrinsics unknown, {args.uncalibrated_cost} cost): "
+                  f"{len(best.registered_image_ids())}/45 registered "
                   f"({same} of the main run's), focal {camera_u.focal_length:.2f} px = {focal_error:+.2f} % of "
                   f"the lab's {LAB_FOCAL:.3f} px (Metashape's adjusted f: 773.733 px); RRE median "
                   f"{ev_u.relative_rotation_error_median_deg:.3f} deg; {seconds['mapping']:.0f} s mapping")

@@ -166,7 +166,7 @@ def test_uncalibrated_route_recovers_the_focal_length(calibrated, tmp_path):
     focal = best.cameras[best.images[best.registered_image_ids()[0]].camera_id].focal_length
     assert abs(focal - LAB_FOCAL) / LAB_FOCAL < 0.03
     # The route's poses at this reduced cost are locally right but globally bent (measured: relative rotation
-    # error 0.65 deg over co-visible pairs, 9.5 deg median over all pairs; with exhaustive pairs 0.92 deg): the
+    # error 0.65 deg over co-visible pairs, 9.7 deg median over all pairs; with exhaustive pairs 0.60 deg): the
     # auto-calibration keeps 27/45 views, its upgrade has |skew|/f up to 0.37, and the images where the
     # sideways passes meet come out yawed by 20-30 deg. Reported to the route's owner; bounded here so that a
     # worse regression still fails.
