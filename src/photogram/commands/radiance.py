@@ -167,18 +167,20 @@ def write_report(folder: Path, trainer, evaluation: dict | None, name: str = "ra
         by_name.update({v.name: v for v in trainer.eval_views.views})
     for view_name, r in list(evaluation["renders"].items())[:3]:
         ref = by_name[view_name].rgb(bg)
-        depth = _depth_image(r.depth)
+        depth = _depth_image(r.depth, r.opacity)
         panel = np.concatenate([r.rgb, ref, np.repeat(depth[..., None], 3, axis=2)], axis=1)
         _write_png(folder / f"{name}_{Path(view_name).stem}.png", panel)
     atomic_write_json(folder / f"{name}.json", doc)
     return folder / f"{name}.json"
 
 
-def _depth_image(depth):
-    """Depth (H, W) -> [0, 1] grey, near bright, empty black."""
+def _depth_image(depth, opacity=None):
+    """Depth (H, W) -> [0, 1] grey, near bright; black where empty (or less than half opaque)."""
     import numpy as np
 
     valid = depth > 0
+    if opacity is not None:
+        valid &= opacity >= 0.5
     if not valid.any():
         return np.zeros_like(depth)
     lo, hi = np.percentile(depth[valid], [1, 99])
@@ -235,7 +237,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
         r = render_view(field, occupancy, v, box, background, state["delta"], stats)
         _write_png(out / (Path(v.name).stem + ".png"), r.rgb)
         if not args.no_depth:
-            _write_png(out / f"{Path(v.name).stem}_depth.png", _depth_image(r.depth))
+            _write_png(out / f"{Path(v.name).stem}_depth.png", _depth_image(r.depth, r.opacity))
             np.save(out / f"{Path(v.name).stem}_depth.npy", r.depth.astype(np.float32))
         if r.extra is not None:
             np.save(out / f"{Path(v.name).stem}_temperature.npy", r.extra[..., 0].astype(np.float32))
