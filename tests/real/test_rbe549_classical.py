@@ -5,6 +5,7 @@ per-step error table with all 5 images registered."""
 from __future__ import annotations
 
 import json
+import re
 import shutil
 
 import numpy as np
@@ -102,6 +103,6 @@ def test_given_matches_through_the_incremental_mapper(unity_hall, tmp_path, caps
 
     rc = main(["reconstruct", "--given-matches", str(unity_hall), "-o", str(tmp_path / "ws"), "--quiet"])
     out = capsys.readouterr().out
-    assert rc == 0 and "5/5 images" in out
+    assert rc == 0 and re.search(r"^\s+0\s+5/5\s", out, re.M), out  # model 0 of the summary table: 5/5 images
     assert main(["reconstruct", "--report-stages", "-o", str(tmp_path / "ws2")]) == 1
     assert "--report-stages needs --given-matches" in capsys.readouterr().err
