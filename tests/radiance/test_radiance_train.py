@@ -8,8 +8,16 @@ import numpy as np
 import pytest
 import torch
 
-from photogram.radiance.dataset import visual_hull
-from photogram.radiance.train import TrainConfig, Trainer, evaluate_views, load_checkpoint, render_view
+from photogram.radiance.dataset import ViewSet, view_rays, visual_hull
+from photogram.radiance.train import (
+    TrainConfig,
+    Trainer,
+    apply_pose_delta,
+    corrected_pose,
+    evaluate_views,
+    load_checkpoint,
+    render_view,
+)
 
 from .synthetic import sphere_views
 
@@ -39,6 +47,15 @@ def test_grid_overfits_a_synthetic_scene() -> None:
     ev = evaluate_views(trainer.field, trainer.occupancy, sphere_views(count=3, offset=0.5),
                         torch.ones(3), trainer.delta)
     assert ev["psnr"] > 24.0, ev["psnr"]  # novel views between the training ones
+    # a held-out camera knocked off by 1.5 degrees and 3 cm: test-time pose optimisation recovers it
+    held = sphere_views(count=3, offset=0.5)
+    bumped = [dataclasses.replace(v, cam_from_world=corrected_pose(
+        v.cam_from_world, torch.tensor([0.02, -0.015, 0.01, 0.02, 0.0, -0.02]), 1.0)) for v in held.views]
+    trainer.eval_views = ViewSet(bumped, held.box, "bumped")
+    off = evaluate_views(trainer.field, trainer.occupancy, trainer.eval_views, torch.ones(3), trainer.delta)["psnr"]
+    trainer.config = dataclasses.replace(trainer.config, eval_pose_steps=60, pose_lr=2e-3)
+    fixed = trainer.evaluate()["psnr"]
+    assert fixed > off + 1.0, (off, fixed)  # measured: 22.7 -> 24.6 dB
     r = ev["renders"]["v_0.png"]
     centre_depth = r.depth[16, 16]  # camera z of the sphere's front at the image centre (2.0; soft after 150 steps)
     assert centre_depth == pytest.approx(2.5 - 0.5, abs=0.35)
@@ -75,6 +92,18 @@ def test_checkpoint_resumes_exactly(tmp_path) -> None:
     a, b = straight.field.state_dict(), resumed.field.state_dict()
     assert torch.equal(a["index_map"], b["index_map"])
     torch.testing.assert_close(a["table"], b["table"], rtol=1e-5, atol=1e-6)
+
+
+def test_pose_correction_of_rays_and_of_the_camera_agree() -> None:
+    views = sphere_views(count=2, size=8)
+    v, box = views.views[0], views.box
+    delta = torch.tensor([0.01, -0.02, 0.03, 0.05, -0.01, 0.02], dtype=torch.float64)
+    o, d, _ = view_rays(v, box)
+    o2, d2 = apply_pose_delta(o.double(), d.double(), delta.expand(len(o), 6))
+    o3, d3, _ = view_rays(dataclasses.replace(v, cam_from_world=corrected_pose(v.cam_from_world, delta, box.scale)),
+                          box)
+    torch.testing.assert_close(o3.double(), o2, atol=1e-5, rtol=0)
+    torch.testing.assert_close(d3.double(), d2, atol=1e-5, rtol=0)
 
 
 def test_bad_checkpoint_is_a_clear_error(tmp_path) -> None:

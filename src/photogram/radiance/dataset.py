@@ -204,6 +204,13 @@ def load_workspace_views(workspace: str | os.PathLike, names: list[str] | None =
     xyz = np.array([p.xyz for p in rec.points3d.values()]).reshape(-1, 3)
     if len(xyz) >= 10:
         box, box_from = bounds_from_points(xyz), f"{len(xyz)} sparse points of model {k}"
+        try:  # cameras looking inwards (an object) bound it tighter than stray sparse points do
+            cams = bounds_from_cameras([v.camera for v in views], [v.cam_from_world for v in views])
+            lo, hi = np.maximum(box.lo, cams.lo), np.minimum(box.hi, cams.hi)
+            if np.all(hi > lo):
+                box, box_from = SceneBox(lo, hi), box_from + " within the cameras' common view"
+        except ValueError:  # axes nearly parallel (aerial, forward-facing): the points alone
+            pass
     else:
         box = bounds_from_cameras([v.camera for v in views], [v.cam_from_world for v in views])
         box_from = "the cameras"

@@ -80,7 +80,8 @@ def stratified_samples(origins: torch.Tensor, directions: torch.Tensor, lo: torc
     Returns:
         :class:`RaySamples` (packed, ordered by ray then by distance).
     """
-    t_near, t_far, hit = ray_box(origins, directions, lo, hi)
+    with torch.no_grad():  # sample distances carry no gradient; the points do, through the rays
+        t_near, t_far, hit = ray_box(origins, directions, lo, hi)
     t_near = t_near.clamp(min=near)
     hit = hit & (t_far > t_near)
     length = torch.where(hit, t_far - t_near, torch.zeros_like(t_far))

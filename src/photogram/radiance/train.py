@@ -74,6 +74,11 @@ class TrainConfig:
         mlp_depth, mlp_width: the MLP's trunk (NeRF: 8 × 256).
         mlp_samples: samples across the scene box along its longest axis (MLP).
         extra_weight: loss weight of the temperature channel (standardised) when present.
+        refine_poses: optimise a rigid correction of every training camera with the field (for
+            estimated poses; the first camera stays fixed: it holds the gauge), Adam at ``pose_lr``.
+        eval_pose_steps: before evaluating held-out views, optimise their camera corrections this many
+            steps with the field frozen (test-time pose optimisation, the protocol for estimated poses,
+            as in BARF, Lin et al. 2021); 0: off.
         checkpoint_every_s: seconds of training between checkpoints (when a path is given).
         eval_every_s: seconds of training between evaluations of the held-out views (the curve).
     """
@@ -103,6 +108,9 @@ class TrainConfig:
     mlp_width: int = 128
     mlp_samples: int = 192
     extra_weight: float = 0.1
+    refine_poses: bool = False
+    pose_lr: float = 5e-4
+    eval_pose_steps: int = 0
     checkpoint_every_s: float = 60.0
     eval_every_s: float | None = None
 
@@ -132,6 +140,35 @@ class RenderedView:
     depth: np.ndarray
     opacity: np.ndarray
     extra: np.ndarray | None = None
+
+
+def _rotation(omega: torch.Tensor) -> torch.Tensor:
+    """(N, 3) rotation vectors -> (N, 3, 3) matrices (Rodrigues)."""
+    theta = omega.norm(dim=-1, keepdim=True).clamp(min=1e-12)
+    k = omega / theta
+    kx, ky, kz = k.unbind(-1)
+    zero = torch.zeros_like(kx)
+    K = torch.stack([zero, -kz, ky, kz, zero, -kx, -ky, kx, zero], dim=-1).reshape(-1, 3, 3)
+    th = theta[..., None]
+    return torch.eye(3, dtype=omega.dtype) + torch.sin(th) * K + (1 - torch.cos(th)) * (K @ K)
+
+
+def apply_pose_delta(origins: torch.Tensor, directions: torch.Tensor, delta: torch.Tensor
+                     ) -> tuple[torch.Tensor, torch.Tensor]:
+    """Rays of corrected cameras: each camera turned by exp(ω) about its centre and moved by τ
+    (unit frame), ``delta`` = (ω, τ) per ray (N, 6)."""
+    R = _rotation(delta[:, :3])
+    return origins + delta[:, 3:], (R @ directions[:, :, None])[:, :, 0]
+
+
+def corrected_pose(cam_from_world, delta: torch.Tensor, scale: float):
+    """The ``cam_from_world`` of a camera after :func:`apply_pose_delta`'s correction (world units)."""
+    from photogram.geometry.rigid import Rigid3
+
+    R = _rotation(delta[None, :3].double())[0].numpy()
+    centre = cam_from_world.projection_center() + scale * delta[3:].double().numpy()
+    rotation = cam_from_world.rotation @ R.T
+    return Rigid3(rotation, -rotation @ centre)
 
 
 def _background(name: str) -> torch.Tensor:
@@ -248,6 +285,8 @@ class Trainer:
         if self.config.carve:
             self._carve()
         self.optimizer = self._new_optimizer()
+        self.pose_delta = torch.zeros(len(views.views), 6, requires_grad=True)
+        self.pose_optimizer = torch.optim.Adam([self.pose_delta], lr=self.config.pose_lr)
         self._last_psnr = float("nan")
         self.last_samples = 0
         self.meta: dict = {}  # saved with the checkpoint (e.g. the training image size)
@@ -311,6 +350,8 @@ class Trainer:
         base = self.config.learning_rate
         for g in self.optimizer.param_groups:
             g["lr"] = base * scale
+        for g in self.pose_optimizer.param_groups:
+            g["lr"] = self.config.pose_lr * scale
         return base * scale
 
     def _update_occupancy(self) -> None:
@@ -370,6 +411,8 @@ class Trainer:
         n = len(self.rays["origins"])
         idx = torch.randint(n, (cfg.batch_rays,), generator=self.generator)
         o, d = self.rays["origins"][idx], self.rays["directions"][idx]
+        if cfg.refine_poses:
+            o, d = apply_pose_delta(o, d, self.pose_delta[self.rays["view"][idx]])
         colour, alpha = self.rays["colour"][idx], self.rays["alpha"][idx]
         if cfg.background == "random":
             bg = torch.rand((len(idx), 3), generator=self.generator)
@@ -385,9 +428,13 @@ class Trainer:
         if cfg.tv_weight > 0 and isinstance(self.field, VoxelGridField):
             loss = loss + cfg.tv_weight * self.field.total_variation(cfg.tv_samples, self.generator)
         self.optimizer.zero_grad(set_to_none=True)
+        self.pose_optimizer.zero_grad(set_to_none=True)
         loss.backward()
         self.field.zero_empty_grad()
         self.optimizer.step()
+        if cfg.refine_poses and self.pose_delta.grad is not None:
+            self.pose_delta.grad[0] = 0.0  # the gauge
+            self.pose_optimizer.step()
         self.last_samples = out["num_samples"]
         return float(mse.detach())
 
@@ -401,10 +448,45 @@ class Trainer:
             return None
         self._eval_mode(True)
         try:
-            return evaluate_views(self.field, self.occupancy, self.eval_views,
+            views = self.eval_views
+            if self.config.eval_pose_steps > 0:
+                views = self.refined_eval_views()
+            return evaluate_views(self.field, self.occupancy, views,
                                   _background(self.config.render_background), self.delta, self.extra_stats)
         finally:
             self._eval_mode(False)
+
+    def refined_eval_views(self) -> ViewSet:
+        """The held-out views with their camera corrections fitted to their images, field frozen."""
+        cfg = self.config
+        rays = ray_table(self.eval_views)
+        delta = torch.zeros(len(self.eval_views.views), 6, requires_grad=True)
+        opt = torch.optim.Adam([delta], lr=cfg.pose_lr * 2)
+        params = self.field.parameters() if isinstance(self.field, VoxelGridField) else list(self.field.parameters())
+        for p in params:
+            p.requires_grad_(False)
+        g = torch.Generator().manual_seed(cfg.seed + 1)
+        bg = _background(cfg.render_background)
+        try:
+            for k in range(cfg.eval_pose_steps):
+                for group in opt.param_groups:
+                    group["lr"] = cfg.pose_lr * 2 * cfg.lr_final_ratio ** (k / cfg.eval_pose_steps)
+                idx = torch.randint(len(rays["origins"]), (cfg.batch_rays,), generator=g)
+                o, d = apply_pose_delta(rays["origins"][idx], rays["directions"][idx], delta[rays["view"][idx]])
+                out = render_rays(self.field, o, d, bg, self.occupancy, self.delta, jitter=True, generator=g)
+                target = rays["colour"][idx] + bg * (1.0 - rays["alpha"][idx][:, None])
+                loss = torch.mean((out["rgb"] - target) ** 2)
+                opt.zero_grad(set_to_none=True)
+                loss.backward()
+                opt.step()
+        finally:
+            for p in params:
+                p.requires_grad_(True)
+        views = [dataclasses.replace(v, cam_from_world=corrected_pose(v.cam_from_world, delta[i].detach(),
+                                                                      self.box.scale))
+                 for i, v in enumerate(self.eval_views.views)]
+        return ViewSet(views, self.eval_views.box, self.eval_views.source, self.eval_views.temperature_unit,
+                       self.eval_views.box_from)
 
     def _eval_mode(self, on: bool) -> None:
         if isinstance(self.field, NerfMLP):
@@ -474,7 +556,8 @@ class Trainer:
                 "phase": self.phase, "rng": self.generator.get_state(), "box": self.box.to_dict(),
                 "extra_stats": self.extra_stats, "temperature_unit": self.views.temperature_unit,
                 "train_views": self.views.names(), "source": self.views.source, "delta": self.delta,
-                "meta": dict(self.meta)}
+                "meta": dict(self.meta), "pose_delta": self.pose_delta.detach().clone(),
+                "pose_optimizer": self.pose_optimizer.state_dict()}
 
     def save(self, path: str | os.PathLike) -> None:
         """Write the checkpoint atomically (a crash leaves the previous one)."""
@@ -508,4 +591,8 @@ class Trainer:
         trainer.generator.set_state(state["rng"])
         trainer.extra_stats = state["extra_stats"]
         trainer.meta = dict(state.get("meta") or {})
+        if state.get("pose_delta") is not None and len(state["pose_delta"]) == len(views.views):
+            trainer.pose_delta = state["pose_delta"].clone().requires_grad_(True)
+            trainer.pose_optimizer = torch.optim.Adam([trainer.pose_delta], lr=saved.pose_lr)
+            trainer.pose_optimizer.load_state_dict(state["pose_optimizer"])
         return trainer
