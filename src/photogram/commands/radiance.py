@@ -49,6 +49,10 @@ def register(commands) -> None:
     t.add_argument("--model-index", type=int, default=None, help="workspace mode: model k (default: the largest)")
     t.add_argument("--temperature", default=None, metavar="DIR",
                    help="per-pixel temperature images (same stems as the images) for a temperature channel")
+    t.add_argument("--refine-poses", action="store_true",
+                   help="optimise a rigid correction of every training camera with the field (estimated poses)")
+    t.add_argument("--eval-pose-steps", type=int, default=0, metavar="N",
+                   help="fit the held-out cameras to their images for N steps before scoring them (0: off)")
     t.add_argument("--fresh", action="store_true", help="start over even when the checkpoint exists")
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -83,7 +87,8 @@ def _train_config(args):
     return TrainConfig(model=args.model, time_budget_s=args.time_budget, max_steps=args.steps,
                        batch_rays=args.batch_rays, lr=args.lr, background=args.background,
                        render_background=args.render_background, seed=args.seed, threads=args.threads,
-                       eval_every_s=args.eval_every, coarse_resolution=coarse, fine_resolution=fine)
+                       eval_every_s=args.eval_every, coarse_resolution=coarse, fine_resolution=fine,
+                       refine_poses=args.refine_poses, eval_pose_steps=args.eval_pose_steps)
 
 
 def _cmd_train(args: argparse.Namespace) -> int:

@@ -574,7 +574,7 @@ class Trainer:
         saved = TrainConfig(**state["config"])
         if config is not None:
             saved = dataclasses.replace(saved, time_budget_s=config.time_budget_s, max_steps=config.max_steps,
-                                        eval_every_s=config.eval_every_s,
+                                        eval_every_s=config.eval_every_s, eval_pose_steps=config.eval_pose_steps,
                                         checkpoint_every_s=config.checkpoint_every_s)
         box = SceneBox(np.array(state["box"]["lo"]), np.array(state["box"]["hi"]))
         views = ViewSet(views.views, box, views.source, views.temperature_unit, views.box_from)
