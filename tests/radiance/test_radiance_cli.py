@@ -8,6 +8,8 @@ import cv2
 import numpy as np
 import pytest
 
+pytest.importorskip("torch", reason="the radiance field needs torch: pip install 'photogram[radiance]'")
+
 from photogram.cli import main
 from photogram.io.colmap_model import write_model
 from photogram.io.workspace import Workspace

@@ -5,6 +5,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
+
+pytest.importorskip("torch", reason="the radiance field needs torch: pip install 'photogram[radiance]'")
+
 import torch
 
 from photogram.radiance.encoding import encoded_size, positional_encoding, sh_basis

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import pytest
 
+pytest.importorskip("torch", reason="the radiance field needs torch: pip install 'photogram[radiance]'")
+
 from photogram.datasets.strecha import shared_data_dir
 from photogram.radiance.dataset import load_transforms_views, parse_names
 from photogram.radiance.train import TrainConfig, Trainer
@@ -22,7 +24,7 @@ def test_lego_novel_views_after_a_short_training() -> None:
         pytest.skip(f"real dataset nerf-synthetic-lego-subset not found under {shared_data_dir()} (set PHOTOGRAM_DATA)")
     train = load_transforms_views(transforms, parse_names("r_0..r_19"), 200)
     test = load_transforms_views(transforms, parse_names("r_20..r_24"), 200)
-    trainer = Trainer(train, TrainConfig(max_steps=250, seed=0), test)
+    trainer = Trainer(train, TrainConfig(max_steps=200, seed=0), test)
     result = trainer.run()
     ev = trainer.evaluate()
     print(f"lego, {result.steps} steps, {result.train_seconds:.0f} s: held-out PSNR {ev['psnr']:.2f} dB, "

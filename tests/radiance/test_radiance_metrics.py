@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pytest
 
+pytest.importorskip("torch", reason="the radiance field needs torch: pip install 'photogram[radiance]'")
+
 from photogram.radiance.metrics import psnr, ssim
 
 

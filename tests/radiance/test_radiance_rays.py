@@ -7,6 +7,8 @@ import json
 import numpy as np
 import pytest
 
+pytest.importorskip("torch", reason="the radiance field needs torch: pip install 'photogram[radiance]'")
+
 from photogram.camera import Camera
 from photogram.evaluation import read_nerf_transforms
 from photogram.geometry.rigid import Rigid3

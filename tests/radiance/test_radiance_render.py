@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
+
+pytest.importorskip("torch", reason="the radiance field needs torch: pip install 'photogram[radiance]'")
+
 import torch
 
 from photogram.radiance.render import composite, transmittance_weights

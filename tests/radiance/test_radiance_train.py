@@ -6,6 +6,9 @@ import dataclasses
 
 import numpy as np
 import pytest
+
+pytest.importorskip("torch", reason="the radiance field needs torch: pip install 'photogram[radiance]'")
+
 import torch
 
 from photogram.radiance.dataset import ViewSet, view_rays, visual_hull
