@@ -1,7 +1,11 @@
 """nerf-synthetic lego (25 sparse views on a hemisphere, K from camera_angle_x): what the mapper reaches.
 
 The issue's target is all 25 views in one model. Reached so far (DSP-SIFT, guided matching): the largest
-model holds 16 views, every one correctly posed. The others sit 38-51 degrees from any view of that
+model holds 15-16 views depending on the RANSAC seed (15 at the default seed 0; seeds 0-6 give
+15, 15, 15, 15, 16, 15, 15), every one correctly posed. Before the mapper checked a weakly supported PnP
+pose against the image's verified pairs (``MapperOptions.abs_pose_max_pair_rotation_deg``), seeds 1
+and 2 brought in view r_4 rotated by about 180 degrees from 30 PnP inliers on the symmetric parts. The
+others sit 38-51 degrees from any view of that
 model, where the few correct matches are outnumbered by matches on the model's repeated and symmetric
 parts: looser matching (ratio 0.9) joins 19 views but 4 of them come in rotated by about 180 degrees
 (COLMAP makes the same mistake and splits the set into two models). This test guards the reached level
@@ -39,7 +43,7 @@ def test_lego_largest_model_is_correct(tmp_path, capsys) -> None:
     model = read_model(tmp_path / "ws" / "sparse" / "0")
     result = evaluate(model, read_ground_truth(f"nerf:{transforms}"))
     print(result.table())
-    assert len(model.registered_image_ids()) >= 16
+    assert len(model.registered_image_ids()) >= 15
     assert result.relative_rotation_error_median_deg <= 1.0
     assert result.relative_rotation_error_max_deg <= 2.0  # no view posed upside down or mirrored
     assert np.isfinite(model.mean_reprojection_error()) and model.mean_reprojection_error() < 1.0

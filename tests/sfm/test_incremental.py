@@ -94,3 +94,25 @@ def test_local_bundle_adjustment_path() -> None:
         est = rec.images[j].cam_from_world * rec.images[i].cam_from_world.inverse()
         gt = scene.cams_from_world[j - 1] * scene.cams_from_world[i - 1].inverse()
         assert relative_rotation_error_deg(est.rotation, gt.rotation) < 0.3
+
+
+def test_pose_that_contradicts_every_verified_pair_is_not_registered(caplog) -> None:
+    # image 6's pairs all claim a relative rotation 30 degrees away from the truth (what matches on
+    # symmetric structure give): its PnP pose, taken as weak (below 10**6 inliers), contradicts each, so
+    # it stays out; with the check off (180 degrees), or its pose taken as strong, it is registered
+    _, cameras, images, geometries = _synthetic_inputs(0)
+    twist = Rigid3.from_rotvec(np.radians([0.0, 30.0, 0.0]), np.zeros(3))
+    for pair, g in geometries.items():
+        if 6 in pair:
+            g.cam2_from_cam1 = twist * g.cam2_from_cam1
+    options = dict(init_min_tri_angle_deg=4.0, refine_focal=False, refine_extra=False)
+    weak = dict(abs_pose_pair_check_max_inliers=10**6)
+    caplog.set_level("INFO", logger="photogram.sfm.incremental")
+    models, report = incremental_mapping(cameras, images, geometries, MapperOptions(**weak, **options))
+    assert 6 not in report.registered and len(models[0].registered_image_ids()) == 5
+    assert "image 6 not registered: its pose" in caplog.text and "disagrees by" in caplog.text
+    models, report = incremental_mapping(cameras, images, geometries,
+                                         MapperOptions(abs_pose_max_pair_rotation_deg=180.0, **weak, **options))
+    assert 6 in report.registered
+    models, report = incremental_mapping(cameras, images, geometries, MapperOptions(**options))
+    assert 6 in report.registered

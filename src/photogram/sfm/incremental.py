@@ -20,6 +20,7 @@ from photogram.ba.solver import BundleOptions
 from photogram.camera import Camera
 from photogram.geometry.absolute_pose import estimate_absolute_pose
 from photogram.geometry.rigid import Rigid3
+from photogram.geometry.rotation import relative_rotation_error_deg
 from photogram.geometry.triangulation import refine_points, triangulate_dlt
 from photogram.geometry.two_view import median_triangulation_angle
 from photogram.progress import ProgressBar
@@ -46,6 +47,15 @@ class MapperOptions:
             down to ``init_min_tri_angle_floor_deg`` when no pair qualifies.
         abs_pose_max_error_px: PnP RANSAC threshold.
         abs_pose_min_num_inliers, abs_pose_min_inlier_ratio: to accept a registration.
+        abs_pose_max_pair_rotation_deg, abs_pose_pair_check_max_inliers: a new image registered from
+            fewer than ``abs_pose_pair_check_max_inliers`` PnP inliers must agree, within
+            ``abs_pose_max_pair_rotation_deg``, with the relative rotation of at least one of its
+            verified (calibrated or planar) pairs to a registered image, when it has such pairs.
+            Repeated or symmetric structure can give a PnP pose rotated by about 180 degrees from
+            30-odd inliers on the symmetric parts; that pose disagrees with every pair (by 9-25
+            degrees on nerf-synthetic lego, where correct registrations agree with their best pair
+            within 0.6 degrees). Strong registrations are trusted over the pairs: with a focal length
+            that is only a prior, or on wide baselines, E's rotation can be off by 5-14 degrees.
         tri_min_angle_deg: a new point needs this triangulation angle (largest over its views).
         max_reproj_error_px: observations above this are dropped (triangulation and filtering).
         refine_focal, refine_extra, refine_principal_point: intrinsics refined by bundle adjustment.
@@ -69,6 +79,8 @@ class MapperOptions:
     abs_pose_max_error_px: float = 8.0
     abs_pose_min_num_inliers: int = 30
     abs_pose_min_inlier_ratio: float = 0.25
+    abs_pose_max_pair_rotation_deg: float = 5.0
+    abs_pose_pair_check_max_inliers: int = 50
     tri_min_angle_deg: float = 1.5
     max_reproj_error_px: float = 4.0
     refine_focal: bool = True
@@ -108,6 +120,8 @@ class _Model:
         self.track_point = np.full(tracks.num_tracks, INVALID_POINT3D_ID, dtype=np.int64)
         self.order: list[int] = []  # image ids in the order they were registered
         self.priors = None  # position priors of the global adjustments (photogram.geo.PositionPriors)
+        # image id -> [(other image id, other_from_image rotation (3, 3))] of its verified relative poses
+        self.pair_rotations: dict[int, list[tuple[int, np.ndarray]]] = {}
 
     # -- helpers -------------------------------------------------------------------------------
     def image_tracks(self, image_id: int) -> np.ndarray:
@@ -152,6 +166,7 @@ def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
     image_ids = np.array(sorted(images), dtype=np.int64)
     tracks = build_tracks(image_ids, np.array([len(images[int(i)].keypoints) for i in image_ids]),
                           {pair: g.inlier_matches for pair, g in geometries.items() if g.num_inliers})
+    pair_rotations = _pair_rotations(geometries)
     report = MappingReport()
     models: list[Reconstruction] = []
     orders: list[list[int]] = []
@@ -168,6 +183,7 @@ def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
         if model is None:
             break
         model.priors = position_priors
+        model.pair_rotations = pair_rotations
         _grow(model, available, options, rng)
         registered = model.rec.registered_image_ids()
         if len(registered) >= options.min_model_images:
@@ -195,6 +211,31 @@ def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
         else:
             report.unregistered_reasons[image_id] = "not enough 2D-3D correspondences to register"
     return models, report
+
+
+def _pair_rotations(geometries: dict[tuple[int, int], TwoViewGeometry]) -> dict[int, list[tuple[int, np.ndarray]]]:
+    """image id -> [(other id, other_from_image rotation)] of the pairs with a relative pose."""
+    out: dict[int, list[tuple[int, np.ndarray]]] = {}
+    for (id1, id2), g in geometries.items():
+        if (g.num_inliers and g.cam2_from_cam1 is not None
+                and g.config in (TwoViewConfiguration.CALIBRATED, TwoViewConfiguration.PLANAR)):
+            rotation = g.cam2_from_cam1.rotation
+            out.setdefault(id1, []).append((id2, rotation))
+            out.setdefault(id2, []).append((id1, rotation.T))
+    return out
+
+
+def _pair_rotation_disagreement(model: _Model, image_id: int, cam_from_world: Rigid3) -> tuple[float, int]:
+    """(smallest angle in degrees between the relative rotation implied by ``cam_from_world`` and a
+    verified pair's to a registered image, number of such pairs); (0, 0) without such pairs."""
+    angles = []
+    for other, other_from_image in model.pair_rotations.get(image_id, ()):
+        other_image = model.rec.images.get(other)
+        if other_image is None or not other_image.registered:
+            continue
+        implied = other_image.cam_from_world.rotation @ cam_from_world.rotation.T
+        angles.append(float(relative_rotation_error_deg(implied, other_from_image)))
+    return (float(min(angles)), len(angles)) if angles else (0.0, 0)
 
 
 def _fill_triangulation_angles(cameras, images, geometries) -> None:
@@ -323,6 +364,13 @@ def _register(model: _Model, image_id: int, options: MapperOptions, rng: np.rand
             or result.num_inliers < options.abs_pose_min_inlier_ratio * len(keypoints)):
         logger.info("image %d not registered: %d of %d correspondences are inliers", image_id,
                     result.num_inliers, len(keypoints))
+        return False
+    disagreement, num_pairs = (_pair_rotation_disagreement(model, image_id, result.cam_from_world)
+                               if result.num_inliers < options.abs_pose_pair_check_max_inliers else (0.0, 0))
+    if disagreement > options.abs_pose_max_pair_rotation_deg:
+        logger.info("image %d not registered: its pose (%d inliers) disagrees by %.1f degrees or more with "
+                    "each of its %d verified pairs to registered images (symmetric or repeated structure?)",
+                    image_id, result.num_inliers, disagreement, num_pairs)
         return False
     image.cam_from_world = result.cam_from_world
     model.order.append(image_id)
