@@ -23,13 +23,17 @@ whose configuration did not change is skipped, so a second run only redoes the m
 run takes long on two cores (the main run's exhaustive matching of 990 pairs of ~4k features: 10–25 min).
 
 Run: ``python benchmarks/thermal.py [--work DIR]``; the last line is
-``RESULT registered=… rre_median_deg=… gcp_checkpoint_rmse_m=… uncalibrated_focal_error_pct=…``.
+``RESULT registered=… rre_median_deg=… rre_median_deg_refined_camera=… gcp_checkpoint_rmse_m=…
+uncalibrated_focal_error_pct=…`` (``rre_median_deg``: the lab camera held fixed; ``…_refined_camera``:
+refined from it in the adjustments, principal point included, observations above 1.5 px dropped).
 """
 
 from __future__ import annotations
 
 import argparse
 import itertools
+import shutil
+import sqlite3
 import sys
 import tempfile
 import time
@@ -144,6 +148,8 @@ def main() -> int:
                         help="sequential pairs within this many images in the table runs (0: exhaustive)")
     parser.add_argument("--uncalibrated-cost", choices=("main", "table"), default="main",
                         help="features and pairs of the uncalibrated run: the main run's (default) or the table's")
+    parser.add_argument("--refined-filter", type=float, default=1.5,
+                        help="the refined-camera run's --max-reproj-error (px)")
     parser.add_argument("--skip-uncalibrated", action="store_true")
     args = parser.parse_args()
     images, camera, cameras_xml = _paths()
@@ -211,6 +217,29 @@ def main() -> int:
           f"{(sanity.get('offset_corrected') or {}).get('median_random_pixel_spread', float('nan')):.2f}); best pair "
           f"r = {t0['view_vs_view']['correlation']:.3f}")
 
+    # the lab calibration as the starting point, refined with the poses, and a tighter observation filter:
+    # the same database (features and matches are reused), only the mapping is redone
+    refined_flags = ["--refine-intrinsics", "--refine-principal-point", "--max-reproj-error", str(args.refined_filter)]
+    refined_dir = work / "main-refined"
+    if not (refined_dir / "database.db").is_file():
+        refined_dir.mkdir(parents=True, exist_ok=True)
+        source = sqlite3.connect(work / "main" / "database.db")  # a consistent copy of the WAL-mode database
+        source.execute("VACUUM INTO ?", (str(refined_dir / "database.db"),))
+        source.close()
+        shutil.copy(work / "main" / "stages.json", refined_dir / "stages.json")
+    models_r, _, seconds_r, _, _ = _reconstruct(images, refined_dir,
+                                                [*common, "--thermal-preprocess", args.main, *refined_flags])
+    rec_r = _largest(models_r)
+    ev_r = evaluate(rec_r, truth)
+    cam_r = rec_r.cameras[rec_r.images[rec_r.registered_image_ids()[0]].camera_id]
+    print(f"\nmain run, the lab camera refined ({' '.join(refined_flags)}): "
+          f"{len(rec_r.registered_image_ids())}/45, {len(rec_r.points3d)} points, "
+          f"{rec_r.mean_reprojection_error():.3f} px; RRE median "
+          f"{ev_r.relative_rotation_error_median_deg:.3f} deg (all pairs), "
+          f"{_covisible_rre(rec_r, truth):.3f} deg (pairs sharing >= 20 points); f {cam_r.focal_length:.2f} px, "
+          f"principal point ({cam_r.principal_point[0]:.1f}, {cam_r.principal_point[1]:.1f}); "
+          f"{seconds_r['mapping']:.0f} s mapping")
+
     focal_error = float("nan")
     if not args.skip_uncalibrated:
         cost = cheap if args.uncalibrated_cost == "table" else []
@@ -244,6 +273,7 @@ def main() -> int:
                 print(f"  {name} ratio {ratio}: recall {m.recall:.3f}, precision {m.precision:.3f} ({m.correct} "
                       f"correct of {m.matches} matches, {m.correspondences} correspondences)")
     print(f"RESULT registered={registered}/45 rre_median_deg={ev.relative_rotation_error_median_deg:.3f} "
+          f"rre_median_deg_refined_camera={ev_r.relative_rotation_error_median_deg:.3f} "
           f"gcp_checkpoint_rmse_m={check.loo_rmse:.4f} uncalibrated_focal_error_pct={focal_error:.2f}")
     return 0
 

@@ -61,7 +61,9 @@ def _configs(args: argparse.Namespace):
     fixed = getattr(args, "fix_intrinsics", False) or (getattr(args, "camera", None) is not None
                                                        and not getattr(args, "refine_intrinsics", False))
     mapper = dataclasses.replace(MapperOptions(), refine_focal=not fixed, refine_extra=not fixed,
-                                 seed=getattr(args, "seed", 0))
+                                 refine_principal_point=getattr(args, "refine_principal_point", False),
+                                 max_reproj_error_px=getattr(args, "max_reproj_error", None)
+                                 or MapperOptions.max_reproj_error_px, seed=getattr(args, "seed", 0))
     return features, matching, mapper
 
 
@@ -335,6 +337,11 @@ def build_parser() -> argparse.ArgumentParser:
     match_options(rec)
     workers_option(rec)
     rec.add_argument("--refine-intrinsics", action="store_true", help="refine a known camera in bundle adjustment")
+    rec.add_argument("--refine-principal-point", action="store_true",
+                     help="refine the principal point too (needs a well-spread, converging set of views)")
+    rec.add_argument("--max-reproj-error", type=float, default=None, metavar="PX",
+                     help="observations reprojecting further are dropped after each adjustment (default: the "
+                          "mapper's 4 px, as COLMAP's; accurate features allow 1.5-2)")
     rec.add_argument("--no-gps-priors", action="store_true",
                      help="map without the EXIF GPS priors (the model is still georegistered to them by a Sim3)")
     rec.add_argument("--no-report", action="store_true", help="do not write WORKSPACE/report.html at the end")

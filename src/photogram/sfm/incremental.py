@@ -50,7 +50,9 @@ class MapperOptions:
         abs_pose_max_pair_rotation_deg, abs_pose_pair_check_max_inliers: a new image registered from
             fewer than ``abs_pose_pair_check_max_inliers`` PnP inliers must agree, within
             ``abs_pose_max_pair_rotation_deg``, with the relative rotation of at least one of its
-            verified (calibrated or planar) pairs to a registered image, when it has such pairs.
+            verified (calibrated or planar) pairs to a registered image, when it has two or more such
+            pairs (one pair alone can be the wrong one: on a thermal façade a correct pose met a pair 34
+            degrees off).
             Repeated or symmetric structure can give a PnP pose rotated by about 180 degrees from
             30-odd inliers on the symmetric parts; that pose disagrees with every pair (by 9-25
             degrees on nerf-synthetic lego, where correct registrations agree with their best pair
@@ -367,7 +369,7 @@ def _register(model: _Model, image_id: int, options: MapperOptions, rng: np.rand
         return False
     disagreement, num_pairs = (_pair_rotation_disagreement(model, image_id, result.cam_from_world)
                                if result.num_inliers < options.abs_pose_pair_check_max_inliers else (0.0, 0))
-    if disagreement > options.abs_pose_max_pair_rotation_deg:
+    if num_pairs >= 2 and disagreement > options.abs_pose_max_pair_rotation_deg:
         logger.info("image %d not registered: its pose (%d inliers) disagrees by %.1f degrees or more with "
                     "each of its %d verified pairs to registered images (symmetric or repeated structure?)",
                     image_id, result.num_inliers, disagreement, num_pairs)
