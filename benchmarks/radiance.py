@@ -51,6 +51,8 @@ def main(argv=None) -> int:
     ap.add_argument("--skip-mlp", action="store_true")
     ap.add_argument("--workspace", default=None, help="a photogram reconstruction of the lego views (our poses)")
     ap.add_argument("--poses-budget", type=float, default=None, help="seconds per run of the poses check")
+    ap.add_argument("--poses-steps", type=int, default=None,
+                    help="poses check: this many steps per run instead of a time budget (fair on a loaded machine)")
     ap.add_argument("--eval-pose-steps", type=int, default=0,
                     help="poses check: test-time pose optimisation steps of the held-out views (both runs)")
     ap.add_argument("--refine-poses", action="store_true", help="poses check: refine the training cameras too")
@@ -97,8 +99,9 @@ def main(argv=None) -> int:
         ours_test = ws_train.subset([n for n in ws_train.names() if n in held])
         ours_test.box = ours_train.box
         budget = args.poses_budget or args.budget
-        cfg = dataclasses.replace(grid_cfg, time_budget_s=budget, eval_every_s=None, refine_poses=args.refine_poses,
-                                  eval_pose_steps=args.eval_pose_steps)
+        cfg = dataclasses.replace(grid_cfg, time_budget_s=budget if args.poses_steps is None else 1e9,
+                                  max_steps=args.poses_steps or 10**7, eval_every_s=None,
+                                  refine_poses=args.refine_poses, eval_pose_steps=args.eval_pose_steps)
         print(f"\nour poses: {len(ours_train.views)} registered training views "
               f"({', '.join(ours_train.names())}), held out {', '.join(ours_test.names())}; box from "
               f"{ours_train.box_from}", flush=True)

@@ -12,11 +12,13 @@ pytest.importorskip("torch", reason="the radiance field needs torch: pip install
 from photogram.camera import Camera
 from photogram.evaluation import read_nerf_transforms
 from photogram.geometry.rigid import Rigid3
+from photogram.geometry.rotation import so3_exp
 from photogram.radiance.rays import (
     bounds_from_cameras,
     bounds_from_points,
     cam_from_world_from_opengl,
     camera_rays,
+    canonical_world_from_world,
     composite_background,
     look_at,
     opengl_from_cam_from_world,
@@ -142,3 +144,29 @@ def test_compositing_and_orbit() -> None:
         c = p.projection_center()
         assert np.hypot(c[0], c[1]) == pytest.approx(3.0) and c[2] == pytest.approx(1.0)
         np.testing.assert_allclose(p.apply(np.zeros(3))[:2], 0, atol=1e-9)  # the target on the optical axis
+
+
+def test_canonical_frame_puts_up_on_z_for_a_tilted_object_capture_and_a_nadir_survey() -> None:
+    rng = np.random.default_rng(3)
+    tilt = Rigid3(so3_exp(np.array([0.7, -0.4, 1.9])), np.zeros(3))  # a reconstruction's arbitrary frame
+    up = np.array([0.0, 0.0, 1.0])
+    # hemisphere around an object elongated along the world x axis
+    azimuth, elevation = rng.uniform(0, 2 * np.pi, 20), rng.uniform(0.2, 1.2, 20)
+    centres = 4.0 * np.stack([np.cos(azimuth) * np.cos(elevation), np.sin(azimuth) * np.cos(elevation),
+                              np.sin(elevation)], axis=1)
+    poses = [look_at(c, np.zeros(3), up) * tilt.inverse() for c in centres]
+    points = rng.normal(size=(500, 3)) * np.array([2.0, 0.5, 0.3]) @ tilt.rotation.T
+    canonical = canonical_world_from_world(poses, points)
+    R = canonical.rotation @ tilt.rotation  # canonical_from_true
+    assert np.allclose(R @ up, up, atol=0.02)
+    assert abs(abs((R @ np.array([1.0, 0.0, 0.0]))[0]) - 1.0) < 0.02  # the long axis on +-x
+    # look_at keeps the image upright: the camera's down axis is −up
+    assert np.allclose(look_at(np.array([0.0, -4.0, 0.0]), np.zeros(3), up).rotation[1], -up)
+    # nadir survey, flight lines both ways: up is against the viewing direction
+    nadir = []
+    for k, x in enumerate(np.linspace(-50, 50, 12)):
+        heading = np.array([0.0, 1.0 if k % 2 else -1.0, 0.0])
+        centre = np.array([x, 0.0, 100.0])
+        nadir.append(look_at(centre, centre - np.array([0.0, 0.0, 1.0]), heading) * tilt.inverse())
+    canonical = canonical_world_from_world(nadir)
+    assert np.allclose(canonical.rotation @ tilt.rotation @ up, up, atol=1e-6)

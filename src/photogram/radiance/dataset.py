@@ -29,6 +29,7 @@ from photogram.radiance.rays import (
     bounds_from_cameras,
     bounds_from_points,
     camera_rays,
+    canonical_world_from_world,
     read_transforms,
     to_float_rgba,
 )
@@ -165,8 +166,11 @@ def load_workspace_views(workspace: str | os.PathLike, names: list[str] | None =
                          temperature_dir: str | os.PathLike | None = None) -> ViewSet:
     """The registered images of a workspace model (default: the one with the most registered images).
 
-    Cameras of any model are used as they are (rays undistort through ``Camera.cam_from_img``); the
-    scene box comes from the model's sparse points (:func:`~photogram.radiance.rays.bounds_from_points`).
+    Cameras of any model are used as they are (rays undistort through ``Camera.cam_from_img``). The
+    world is first rotated into a canonical frame (:func:`~photogram.radiance.rays.canonical_world_from_world`,
+    from all registered images, so every subset shares it): the views' ``cam_from_world`` are in that
+    frame. The scene box comes from the model's sparse points
+    (:func:`~photogram.radiance.rays.bounds_from_points`) within the cameras' common view.
 
     Raises:
         FileNotFoundError: not a workspace, no model, no image folder known.
@@ -194,14 +198,18 @@ def load_workspace_views(workspace: str | os.PathLike, names: list[str] | None =
     missing = [n for n in wanted if n not in registered]
     if missing:
         raise KeyError(f"{folder}: images not registered in model {k}: {', '.join(missing)}")
+    xyz = np.array([p.xyz for p in rec.points3d.values()]).reshape(-1, 3)
+    # the same rotation whichever views are asked for: from all registered images and all points
+    canonical = canonical_world_from_world([rec.images[i].cam_from_world for i in registered.values()], xyz)
+    world_from_canonical = canonical.inverse()
+    xyz = xyz @ canonical.rotation.T
     views = []
     for name in wanted:
         im = rec.images[registered[name]]
         camera, colour, alpha = _load_image(Path(image_dir) / name, rec.cameras[im.camera_id], max_size)
         temp = (_load_temperature(Path(temperature_dir), name, (camera.width, camera.height))
                 if temperature_dir else None)
-        views.append(View(name, camera, im.cam_from_world, colour, alpha, temp))
-    xyz = np.array([p.xyz for p in rec.points3d.values()]).reshape(-1, 3)
+        views.append(View(name, camera, im.cam_from_world * world_from_canonical, colour, alpha, temp))
     if len(xyz) >= 10:
         box, box_from = bounds_from_points(xyz), f"{len(xyz)} sparse points of model {k}"
         try:  # cameras looking inwards (an object) bound it tighter than stray sparse points do
@@ -214,6 +222,7 @@ def load_workspace_views(workspace: str | os.PathLike, names: list[str] | None =
     else:
         box = bounds_from_cameras([v.camera for v in views], [v.cam_from_world for v in views])
         box_from = "the cameras"
+    box_from += " (world rotated: +z up, +x the points' principal horizontal axis)"
     return ViewSet(views, box, f"{root} model {k}", "as stored" if temperature_dir else None, box_from)
 
 
