@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from photogram.camera.pixels import pixels_from_opencv
+from photogram.datasets.strecha import shared_data_dir
 from photogram.geometry.homography import (
     HomographyDecomposition,
     HomographyEstimator,
@@ -41,7 +42,7 @@ from photogram.geometry.rotation import relative_rotation_error_deg, so3_exp
 from photogram.robust.losses import RobustLoss
 from photogram.robust.ransac import RansacOptions, RefinableEstimator, msac_score
 
-DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "oxford-affine-graf-boat"
+DATA = shared_data_dir() / "oxford-affine-graf-boat"  # $PHOTOGRAM_DATA, else ../shared/data
 WIDTH, HEIGHT = 640, 480
 K_DEFAULT = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
 # photogram pixel (top-left pixel centre at 0.5) from OpenCV pixel (centre at 0): x_ours = T x_cv
