@@ -37,6 +37,7 @@ __all__ = [
     "orbit_poses",
     "pixel_centres",
     "read_transforms",
+    "scene_up",
     "to_float_rgba",
 ]
 
@@ -324,52 +325,58 @@ def bounds_from_cameras(cameras: list[Camera], poses: list[Rigid3]) -> SceneBox:
     return SceneBox(centre - half, centre + half)
 
 
-def canonical_world_from_world(poses: list[Rigid3], points: np.ndarray | None = None) -> Rigid3:
-    """A rotation of a reconstruction's world (arbitrary orientation) into a canonical frame for the
-    axis-aligned scene box: +z is "up", +x the points' principal horizontal axis.
+def scene_up(poses: list[Rigid3]) -> np.ndarray | None:
+    """The world's "up" direction (unit (3,)) seen from the cameras, or None when they do not say.
 
-    "Up" is the normal of the plane the cameras' right (x) axes span: cameras without roll keep x
+    It is the normal of the plane the cameras' right (x) axes span: cameras without roll keep x
     horizontal, whatever their azimuth and elevation. When those axes are nearly parallel (one heading,
     or flight lines both ways) it is the cameras' mean up vector (−y) or, when that cancels out (nadir
     surveys), minus the mean viewing direction, made orthogonal to the right axes. The sign follows the
-    mean up vector (or the viewing direction). An axis-aligned box in the reconstruction's own frame
-    holds a tilted object badly: on nerf-synthetic lego, our poses with such a box scored 2.4 dB below
-    the given poses, and 0.1 dB below once rotated into the given poses' frame.
-
-    Args:
-        poses: cam_from_world of the views (at least one).
-        points: (N, 3) sparse points for the horizontal axes (None or fewer than 3: camera centres).
-    Returns:
-        canonical_from_world, a rotation about the origin (zero translation).
+    mean up vector (or the viewing direction).
     """
     rotations = np.stack([p.rotation for p in poses])
     rights = rotations[:, 0, :]
     hint = -rotations[:, 1, :].mean(axis=0)  # camera −y axes in the world
     if np.linalg.norm(hint) < 0.5:
         hint = -rotations[:, 2, :].mean(axis=0)  # against the mean viewing direction
-    _, sv, vt = np.linalg.svd(rights, full_matrices=False)
+    _, sv, vt = np.linalg.svd(rights)  # full: vt[2] exists with two cameras too
     if len(rights) >= 2 and sv[1] > 0.2 * sv[0]:  # the right axes span a plane: up is its normal
         up = vt[2] * (1.0 if vt[2] @ hint >= 0 else -1.0)
     else:
         up = hint - (hint @ vt[0]) * vt[0]
     norm = np.linalg.norm(up)
-    if not np.isfinite(norm) or norm < 1e-6:
+    return up / norm if np.isfinite(norm) and norm >= 1e-6 else None
+
+
+def canonical_world_from_world(poses: list[Rigid3], points: np.ndarray | None = None) -> Rigid3:
+    """A rotation of a reconstruction's world (arbitrary orientation) into a canonical frame for the
+    axis-aligned scene box: +z is :func:`scene_up`, +x the points' principal horizontal axis.
+
+    An axis-aligned box in the reconstruction's own frame holds a tilted object badly: on
+    nerf-synthetic lego, our poses with such a box scored 2.4 dB below the given poses, and 0.1 dB
+    below once rotated into the given poses' frame.
+
+    Args:
+        poses: cam_from_world of the views (at least one).
+        points: (N, 3) sparse points for the horizontal axes (None or fewer than 3: camera centres).
+    Returns:
+        canonical_from_world, a rotation about the origin (zero translation); the identity when the
+        cameras give no up direction.
+    """
+    z = scene_up(poses)
+    if z is None:
         return Rigid3()
-    z = up / norm
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 3) if points is not None else np.zeros((0, 3))
     pts = pts[np.all(np.isfinite(pts), axis=1)]
     if len(pts) < 3:
         pts = np.stack([p.projection_center() for p in poses])
     flat = pts - pts.mean(axis=0)
     flat = flat - np.outer(flat @ z, z)  # horizontal components
-    helper = np.eye(3)[int(np.argmin(np.abs(z)))]
-    x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
-    if len(flat) >= 2 and np.linalg.norm(flat) > 0:
-        _, _, vt = np.linalg.svd(flat, full_matrices=False)
-        axis = vt[0] - (vt[0] @ z) * z
-        if np.linalg.norm(axis) > 1e-6:
-            x = axis / np.linalg.norm(axis)
+    axis = np.linalg.svd(flat, full_matrices=False)[2][0] if np.linalg.norm(flat) > 0 else np.zeros(3)
+    axis = axis - (axis @ z) * z
+    if np.linalg.norm(axis) < 1e-6:  # no horizontal spread: any horizontal axis
+        axis = np.cross(np.eye(3)[int(np.argmin(np.abs(z)))], z)
+    x = axis / np.linalg.norm(axis)
     y = np.cross(z, x)
     return Rigid3(np.stack([x, y, z]), np.zeros(3))
 
@@ -436,13 +443,14 @@ def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> Rigid3:
 
 def orbit_poses(poses: list[Rigid3], target: np.ndarray, count: int) -> list[Rigid3]:
     """``count`` poses on a circle around ``target`` at the mean distance and elevation of ``poses``,
-    with their mean up direction (−y of the cameras), for an orbit video of the scene."""
+    around the cameras' up direction (:func:`scene_up`), for an orbit video of the scene."""
     if count < 1 or not poses:
         raise ValueError("orbit needs at least one pose and count >= 1")
     target = np.asarray(target, dtype=np.float64)
     centres = np.stack([p.projection_center() for p in poses])
-    up = -np.mean([p.rotation[1] for p in poses], axis=0)
-    up /= np.linalg.norm(up)
+    up = scene_up(poses)
+    if up is None:
+        raise ValueError("orbit: the cameras give no up direction")
     rel = centres - target
     height = float(np.mean(rel @ up))
     radial = rel - np.outer(rel @ up, up)
