@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from photogram.camera import Camera
 from photogram.evaluation import GroundTruthCamera, evaluate, read_nerf_transforms
 from photogram.geometry.rigid import Rigid3, Sim3
 from photogram.geometry.rotation import so3_exp
@@ -53,3 +54,81 @@ def test_nerf_transforms_converter(tmp_path) -> None:
     assert pose.apply(np.zeros(3))[2] == pytest.approx(4.0)
     assert pose.apply(np.array([0.0, 1.0, 0.0]))[1] < 0
     assert cams["r_0.png"].focal_length == pytest.approx(400 / np.tan(0.35))
+
+
+# ------------------------------------------------------------------------------------ image sizes
+
+
+def _truth_and_model(model_width: int, model_height: int, focal: float, **gt_fields):
+    """Six views; the model's camera is ``model_width`` x ``model_height`` with ``focal``; the truth's focal
+    is 1000, with ``gt_fields`` (width, height, principal_point, source)."""
+    width, height = model_width, model_height
+    rng = np.random.default_rng(1)
+    poses = [look_at(rng.normal(size=3) * 3 + [0, 0, -6], np.zeros(3)) for _ in range(6)]
+    rec = Reconstruction()
+    rec.add_camera(Camera("PINHOLE", width, height, [focal, focal, width / 2, height / 2]), 1)
+    for k, pose in enumerate(poses):
+        rec.add_image(Image(k + 1, f"{k}.png", 1, pose, np.zeros((0, 2))))
+    gt = {f"{k}.png": GroundTruthCamera(p, 1000.0, **gt_fields) for k, p in enumerate(poses)}
+    return rec, gt
+
+
+def test_focal_error_at_the_model_image_size() -> None:
+    rec, gt = _truth_and_model(500, 375, 252.5, width=2000, height=1500, source="gt.txt")
+    result = evaluate(rec, gt)
+    assert result.focal_error_median_rel == pytest.approx(0.01)
+    assert result.notes == ["ground truth 2000x1500 rescaled to 500x375"]
+    assert "note: ground truth 2000x1500 rescaled to 500x375" in result.table()
+    rec, gt = _truth_and_model(2000, 1500, 1010.0, width=2000, height=1500)  # same size: no note
+    result = evaluate(rec, gt)
+    assert result.focal_error_median_rel == pytest.approx(0.01) and result.notes == []
+    rec, gt = _truth_and_model(400, 400, 200.0, width=2000, height=1500, source="gt.txt")
+    with pytest.raises(ValueError, match=r"^gt.txt: the ground truth of 0.png is for 2000x1500 images, the "
+                                         r"model's camera for 400x400: another aspect ratio"):
+        evaluate(rec, gt)
+    rec, gt = _truth_and_model(500, 375, 252.5, width=2000)  # only the width known
+    result = evaluate(rec, gt)
+    assert result.focal_error_median_rel == pytest.approx(0.01)
+    assert result.notes == ["ground truth width 2000 rescaled to 500 (its height is unknown)"]
+
+
+def test_ground_truth_without_a_size_is_checked_by_its_principal_point() -> None:
+    rec, gt = _truth_and_model(500, 375, 1010.0, principal_point=(1000.0, 750.0), source="x_par.txt")
+    with pytest.raises(ValueError, match=r"^x_par.txt: the ground-truth principal point \(1000, 750\) of 0.png lies "
+                                         r"outside the model's 500x375 images: .* \(about 2000x1500 px\)"):
+        evaluate(rec, gt)
+    rec, gt = _truth_and_model(500, 375, 1010.0, principal_point=(250.0, 190.0))
+    result = evaluate(rec, gt)
+    assert result.focal_error_median_rel == pytest.approx(0.01)
+    assert result.notes[0].startswith("ground truth image size unknown: focal lengths compared unscaled")
+
+
+def test_readers_give_the_image_size(tmp_path) -> None:
+    import cv2
+
+    from photogram.evaluation import read_ground_truth
+
+    line = "{} 1520.4 0 302.32 0 1525.9 246.87 0 0 1 1 0 0 0 -1 0 0 0 -1 0.01 0.02 0.5\n"
+    par = tmp_path / "x_par.txt"
+    par.write_text("2\n" + line.format("a.png") + line.format("b.png"))
+    gt = read_ground_truth(f"middlebury:{par}")["a.png"]
+    assert (gt.width, gt.height, gt.principal_point) == (None, None, (302.32, 246.87))
+    assert gt.focal_length == pytest.approx(0.5 * (1520.4 + 1525.9)) and gt.source == str(par)
+    cv2.imwrite(str(tmp_path / "b.png"), np.zeros((480, 640), np.uint8))  # an image beside the file
+    assert (read_ground_truth(f"middlebury:{par}")["a.png"].width, read_ground_truth(f"middlebury:{par}")[
+        "a.png"].height) == (640, 480)
+    (tmp_path / "train").mkdir()
+    cv2.imwrite(str(tmp_path / "train" / "r_0.png"), np.zeros((60, 80), np.uint8))
+    transforms = tmp_path / "transforms.json"
+    transforms.write_text(json.dumps({"camera_angle_x": 0.7, "frames": [
+        {"file_path": "./train/r_0", "transform_matrix": np.eye(4).tolist()}]}))
+    nerf = read_nerf_transforms(transforms)["r_0.png"]  # no w: the size of the image beside it
+    assert (nerf.width, nerf.height) == (80, 60) and nerf.focal_length == pytest.approx(40 / np.tan(0.35))
+    xml = tmp_path / "cameras.xml"
+    xml.write_text('<document version="1.2.0"><chunk><sensors><sensor id="0" type="frame">'
+                   '<resolution width="640" height="512"/><calibration type="frame" class="adjusted">'
+                   '<resolution width="640" height="512"/><f>773.7</f></calibration></sensor></sensors>'
+                   '<cameras><camera id="0" sensor_id="0" label="a"><transform>1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1'
+                   '</transform></camera></cameras></chunk></document>')
+    ms = read_ground_truth(f"metashape:{xml}")["a"]
+    assert (ms.width, ms.height, ms.focal_length) == (640, 512, 773.7)

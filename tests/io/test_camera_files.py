@@ -445,8 +445,11 @@ def test_middlebury_written(tmp_path):
     with pytest.raises(ValueError, match="none of its images is beside it"):
         read_camera_file(path)
     assert read_camera_file(path, 640, 480).params.tolist() == [1520.4, 1525.9, 302.32, 246.87]
-    cv2.imwrite(str(tmp_path / "b.png"), np.zeros((48, 64), np.uint8))
-    assert (read_camera_file(path).width, read_camera_file(path).height) == (64, 48)
+    cv2.imwrite(str(tmp_path / "b.png"), np.zeros((480, 640), np.uint8))
+    assert (read_camera_file(path).width, read_camera_file(path).height) == (640, 480)
+    cv2.imwrite(str(tmp_path / "b.png"), np.zeros((48, 64), np.uint8))  # a K for 640x480 on 64x48 images
+    with pytest.raises(ValueError, match=r"principal point \(302.32, 246.87\) lies outside the 64x48 images"):
+        read_camera_file(path)
 
 
 @pytest.mark.parametrize(
@@ -508,3 +511,80 @@ def test_size_that_does_not_fit(tmp_path):
     assert read_camera_file(path, 641, 481).width == 641  # within rounding of one uniform scale
     with pytest.raises(ValueError, match="different aspect ratio"):
         read_camera_file(path, 480, 640)
+
+
+# ------------------------------------------------------------------------------- image size checks
+
+_K_3072 = "2759.48 0 1520.69\n0 2764.16 1006.81\n0 0 1\n"  # the fountain K, for 3072x2048 images
+
+
+def test_k_for_another_resolution_is_refused_with_the_size_it_is_for(tmp_path):
+    path = tmp_path / "K.txt"
+    path.write_text(_K_3072)
+    with pytest.raises(ValueError) as info:
+        read_camera_file(path, 384, 256)  # the fountain images reduced 8 times
+    message = str(info.value)
+    assert message.startswith(f"{path}: principal point (1520.69, 1006.81) lies outside the 384x256 images")
+    assert "this K is for images of about 3041x2014 px" in message
+    assert "about 0.1267" in message and "COLMAP cameras.txt line" in message  # same aspect: the scale, a fix
+    with pytest.raises(ValueError, match=r"about 3041x2014 px, of another aspect ratio \(1.51, the images' is 1"):
+        read_camera_file(path, 300, 300)
+    with pytest.raises(ValueError, match=r"lies outside the 384x256 images; this K is for images of about"):
+        read_k_camera(path, 384, 256)
+    path.write_text("500 0 -20\n0 500 240\n0 0 1\n")
+    with pytest.raises(ValueError, match=r"\(-20, 240\) lies outside the 640x480 images; this K cannot be"):
+        read_camera_file(path, 640, 480)
+
+
+def test_principal_point_off_centre_or_on_the_border_is_accepted(tmp_path, recwarn):
+    path = tmp_path / "K.txt"
+    for cx, cy in [(330.0, 250.0), (0.0, 240.0), (640.0, 480.0)]:
+        path.write_text(f"500 0 {cx}\n0 500 {cy}\n0 0 1\n")
+        np.testing.assert_allclose(read_camera_file(path, 640, 480).principal_point, [cx, cy])
+    path.write_text("500 0 330\n0 500 250\n0 0 1\n")
+    recwarn.clear()
+    read_camera_file(path, 640, 480)
+    assert not recwarn.list  # near the centre: no warning
+    path.write_text(_K_3072)  # the reverse mistake: a K for 3072 px on 6144 px images; inside, but far off
+    with pytest.warns(UserWarning, match=r"far from the centre of the 6144x4096 images; .* about 3041x2014 px"):
+        camera = read_camera_file(path, 6144, 4096)
+    assert camera.width == 6144
+
+
+def test_sized_files_whose_principal_point_is_outside_their_own_size(tmp_path):
+    colmap = tmp_path / "cameras.txt"
+    colmap.write_text("1 PINHOLE 384 256 345 345 1520.69 1006.81\n")
+    with pytest.raises(ValueError, match=r"cameras.txt: principal point \(1520.69, 1006.81\) lies outside the "
+                                         r"384x256 images the file states"):
+        read_camera_file(colmap, 384, 256)
+    with pytest.raises(ValueError, match="lies outside the 384x256 images the file states"):
+        read_camera_file(colmap)  # without a size from the images too
+    strecha = tmp_path / "a.camera"
+    strecha.write_text(_strecha_text(size="384 256"))
+    with pytest.raises(ValueError, match=r"a.camera: principal point .* outside the 384x256 images the file"):
+        read_camera_file(strecha)
+    metashape = _metashape_xml(tmp_path / "cal.xml", width=640, height=480, f=500, cx=330, cy=0)
+    with pytest.raises(ValueError, match=r"cal.xml: principal point \(650, 240\) lies outside the 640x480"):
+        read_camera_file(metashape, 640, 480)
+    K = np.array([[2759.48, 0, 1520.19], [0, 2764.16, 1006.31], [0, 0, 1]])  # OpenCV pixels (-0.5)
+    sized = _write_fs(tmp_path / "sized.yml", {"camera_matrix": K, "image_width": 384, "image_height": 256})
+    with pytest.raises(ValueError, match=r"sized.yml: principal point \(1520.69, 1006.81\) lies outside the "
+                                         "384x256 images the file states"):
+        read_camera_file(sized, 384, 256)
+    no_size = _write_fs(tmp_path / "nosize.yml", {"camera_matrix": K})
+    with pytest.raises(ValueError, match=r"nosize.yml: .* outside the 384x256 images; this K is for images of"):
+        read_camera_file(no_size, 384, 256)
+    right = _write_fs(tmp_path / "right.yml", {"camera_matrix": K, "image_width": 3072, "image_height": 2048})
+    np.testing.assert_allclose(read_camera_file(right, 384, 256).params,
+                               np.array([2759.48, 2764.16, 1520.69, 1006.81]) / 8)
+
+
+def test_colmap_line_for_another_resolution_is_rescaled_or_refused(tmp_path):
+    path = tmp_path / "cameras.txt"
+    path.write_text("1 PINHOLE 3072 2048 2759.48 2764.16 1520.69 1006.81\n")
+    camera = read_camera_file(path, 384, 256)
+    assert (camera.width, camera.height) == (384, 256)
+    np.testing.assert_allclose(camera.params, np.array([2759.48, 2764.16, 1520.69, 1006.81]) / 8)
+    with pytest.raises(ValueError, match=r"cameras.txt: the camera is calibrated for 3072x2048 images, which "
+                                         r"cannot be rescaled uniformly to the 384x288 images"):
+        read_camera_file(path, 384, 288)

@@ -24,6 +24,19 @@ The half-pixel question cannot be settled from the ground-truth checks in ``shar
 the same 0.5 px leaves those distances unchanged to far below their noise, so either reading passes.
 Metashape documents its image frame with the top-left pixel centre at (0.5, 0.5), which is COLMAP's.
 
+Image size checks. A camera is only good for images of the size it was calibrated for. Formats that
+state a size (COLMAP, Metashape, Strecha, OpenCV files with ``image_width``/``image_height``) are
+rescaled to the images when these are a uniformly resized copy (:meth:`Camera.rescaled`) and refused
+when the aspect ratio differs. A plain K (and a Middlebury K, or an OpenCV file without a size) has no
+size in it, so nothing can be rescaled; its principal point is the one clue: when it lies outside the
+images, (0, 0)..(width, height) in COLMAP pixels, the K is for another resolution (a K for 3072 px
+images used on 400 px ones) and is refused, naming the size it looks made for (about twice the
+principal point). The K is not rescaled then even when the aspect ratio agrees: a principal point is
+only roughly central, so the scale it suggests is a guess; the message suggests it and a camera file
+that states its size. A principal point that is off-centre but inside the images is accepted, and so
+is one on the border. A file with a size whose own principal point lies outside that size is refused
+too (it cannot be a camera of those images).
+
 Malformed content raises ``ValueError`` naming the file and, for line-based formats, the line.
 """
 
@@ -32,6 +45,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -118,6 +132,51 @@ def _fit_to_size(camera: Camera, width: int | None, height: int | None, path: Pa
         f"{path}: the camera is calibrated for {camera.width}x{camera.height} images, which cannot be "
         f"rescaled uniformly to the {width}x{height} images given (different aspect ratio)"
     )
+
+
+def _principal_point_inside(camera: Camera) -> bool:
+    """Whether the principal point lies in the image, (0, 0)..(width, height) in COLMAP pixels (the
+    image's outer edges; the border counts as inside)."""
+    cx, cy = camera.principal_point
+    return bool(0.0 <= cx <= camera.width and 0.0 <= cy <= camera.height)
+
+
+def _check_principal_point(camera: Camera, path: Path, declared: bool) -> None:
+    """Refuse a camera whose principal point lies outside its image.
+
+    Args:
+        camera: the camera, with the image size it is used for.
+        declared: True when the size is the file's own (the file contradicts itself); False when the
+            size came from the images (a size-less K: it is a K for another resolution).
+    Raises:
+        ValueError: naming the file, the principal point and the size, and for a size-less K the image
+            size the K looks made for (about twice the principal point) and what to do.
+    """
+    cx, cy = (float(v) for v in camera.principal_point)
+    w, h = camera.width, camera.height
+    if _principal_point_inside(camera):
+        if not declared and not (w / 4 <= cx <= 3 * w / 4 and h / 4 <= cy <= 3 * h / 4):
+            warnings.warn(f"{path}: principal point ({cx:.6g}, {cy:.6g}) is far from the centre of the {w}x{h} "
+                          f"images; if this K is for images of about {2 * cx:.0f}x{2 * cy:.0f} px, the cameras "
+                          "will be wrong", UserWarning, stacklevel=3)
+        return
+    where = f"{path}: principal point ({cx:.6g}, {cy:.6g}) lies outside the {w}x{h} images"
+    if declared:
+        raise ValueError(f"{where} the file states it is for (a camera's principal point lies in its image)")
+    if cx <= 0.0 or cy <= 0.0:
+        raise ValueError(f"{where}; this K cannot be a camera of these images (a principal point is near the "
+                         "image centre)")
+    guess_w, guess_h = 2.0 * cx, 2.0 * cy
+    message = f"{where}; this K is for images of about {guess_w:.0f}x{guess_h:.0f} px"
+    if abs((guess_w / guess_h) / (w / h) - 1.0) < 0.05:
+        scale = 0.5 * (w / guess_w + h / guess_h)
+        message += (f". A K file holds no image size, so it is not rescaled: if these images are a resized "
+                    f"copy, multiply fx, fy, cx, cy by the resize factor (about {scale:.4g} here), or give a "
+                    "camera file that states its size (a COLMAP cameras.txt line 'ID MODEL WIDTH HEIGHT "
+                    "PARAMS...' is rescaled to the images)")
+    else:
+        message += f", of another aspect ratio ({guess_w / guess_h:.3g}, the images' is {w / h:.3g})"
+    raise ValueError(message)
 
 
 def _camera_from_k(K: np.ndarray, width: int, height: int, path: Path, model: str = "PINHOLE") -> Camera:
@@ -280,6 +339,7 @@ def read_opencv_camera(
             if size is None or size.size != 2:
                 raise ValueError(f"{path}: '{s_name}' must be [width, height]")
             file_w, file_h = size.ravel()
+    declared = file_w is not None
     if file_w is None:
         if width is None:
             raise ValueError(f"{path}: the file gives no image size (image_width / image_height); "
@@ -300,6 +360,7 @@ def read_opencv_camera(
         raise ValueError(f"{path}: {err}") from None
     if not (camera.focal_length_x > 0 and camera.focal_length_y > 0):
         raise ValueError(f"{path}: focal lengths must be positive")
+    _check_principal_point(camera, path, declared)
     return _fit_to_size(camera, width, height, path)
 
 
@@ -379,6 +440,7 @@ def read_metashape_calibration(path: PathLike, width: int | None = None, height:
     else:
         model, extra = "PINHOLE", []
     camera = Camera(model, int(file_w), int(file_h), [fx, fy, cx, cy, *extra])
+    _check_principal_point(camera, path, declared=True)
     return _fit_to_size(camera, width, height, path)
 
 
@@ -437,7 +499,9 @@ def read_k_camera(path: PathLike, width: int, height: int, model: str = "PINHOLE
     path = Path(path)
     if width is None or height is None:
         raise ValueError(f"{path}: a 3x3 K file has no image size; pass width and height")
-    return _camera_from_k(read_calibration_matrix(path), width, height, path, model)
+    camera = _camera_from_k(read_calibration_matrix(path), width, height, path, model)
+    _check_principal_point(camera, path, declared=False)
+    return camera
 
 
 def read_strecha_camera_file(path: PathLike, width: int | None = None, height: int | None = None) -> Camera:
@@ -456,6 +520,7 @@ def read_strecha_camera_file(path: PathLike, width: int | None = None, height: i
         raise ValueError(f"{path}: non-zero Strecha radial terms {gt.radial.tolist()} are not supported "
                          "(the format does not define the distortion formula)")
     camera = _camera_from_k(gt.calibration_matrix, gt.width, gt.height, path)
+    _check_principal_point(camera, path, declared=True)
     return _fit_to_size(camera, width, height, path)
 
 
@@ -521,7 +586,9 @@ def _middlebury_camera(path: Path, width: int | None, height: int | None) -> Cam
         else:
             raise ValueError(f"{path}: a _par.txt file has no image size and none of its images is beside it; "
                              "pass width and height")
-    return _camera_from_k(Ks[0], width, height, path)
+    camera = _camera_from_k(Ks[0], width, height, path)
+    _check_principal_point(camera, path, declared=False)
+    return camera
 
 
 # ------------------------------------------------------------------------------------------ dispatch
@@ -551,7 +618,12 @@ def read_camera_file(
     Raises:
         FileNotFoundError: no such file.
         ValueError: naming the file (and line): unknown format, malformed content, several cameras
-            without ``camera_id``, a missing image size, a size that does not fit.
+            without ``camera_id``, a missing image size, a size that does not fit, a principal point
+            outside the images (for a size-less K: "this K is for images of about WxH px", see the
+            module docstring).
+    Warns:
+        UserWarning: a size-less K whose principal point is inside the images but outside their middle
+            half (it may be a K for smaller images).
     """
     path = Path(path)
     _check_size_args(width, height, path)
@@ -582,6 +654,7 @@ def read_camera_file(
             camera = cameras[camera_id]
         else:
             raise ValueError(f"{path}: no camera with id {camera_id} (ids {sorted(cameras)})")
+        _check_principal_point(camera, path, declared=True)
         return _fit_to_size(camera, width, height, path)
     if (len(tokens) == 1 and re.fullmatch(r"\d+", tokens[0]) and len(lines) > 1
             and not _is_number(lines[1][1].split()[0])):
@@ -594,7 +667,9 @@ def read_camera_file(
         K = _k_from_lines(lines, path)  # raises naming the bad line
         if width is None:
             raise ValueError(f"{path}: a 3x3 K file has no image size; pass width and height")
-        return _camera_from_k(K, width, height, path, model or "PINHOLE")
+        camera = _camera_from_k(K, width, height, path, model or "PINHOLE")
+        _check_principal_point(camera, path, declared=False)
+        return camera
     raise ValueError(
         f"{path}:{first_no}: unrecognised camera file; expected a COLMAP cameras.txt line, an OpenCV "
         "YAML/XML, a Metashape calibration XML, a Strecha .camera file, a Middlebury _par.txt or a 3x3 K"
