@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from photogram.thermal.radiometric import (
+    FlirFormatError,
     RadiometricCalibration,
     check_uniform_bit_depth,
-    flyr_available,
     image_bit_depth,
     read_radiometric,
 )
@@ -49,15 +49,15 @@ def test_8bit_rendering_says_it_is_not_radiometric(tmp_path):
     assert np.all(np.abs(image.values - 100) <= 1)  # the calibration is not applied to grey levels
 
 
-@pytest.mark.skipif(flyr_available(), reason="checks the fallback without flyr")
-def test_flir_jpeg_without_flyr_is_read_as_its_picture_and_says_so(tmp_path):
+def test_incomplete_flir_jpeg_raises_and_names_the_file(tmp_path):
     _ok, jpeg = cv2.imencode(".jpg", np.full((8, 8), 50, dtype=np.uint8))
     data = jpeg.tobytes()
-    app1 = b"\xff\xe1" + (4 + 5 + 8).to_bytes(2, "big") + b"FLIR\x00" + b"\x01" * 10  # an APP1 FLIR segment
+    app1 = b"\xff\xe1" + (4 + 5 + 8).to_bytes(2, "big") + b"FLIR\x00" + b"\x01" * 10  # segment 1 of 2 only
     path = tmp_path / "flir.jpg"
     path.write_bytes(data[:2] + app1 + data[2:])
-    image = read_radiometric(path)
-    assert "install flyr" in image.unit
+    with pytest.raises(FlirFormatError, match=r"flir\.jpg: the FLIR data is incomplete") as err:
+        read_radiometric(path)
+    assert "install" not in str(err.value)  # never blames a package, present or not
 
 
 def test_mixed_bit_depths_name_the_files(tmp_path):

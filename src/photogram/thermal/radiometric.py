@@ -5,10 +5,16 @@ Inputs (:func:`read_radiometric`):
 - 16-bit TIFF / PNG (raw counts from the camera, or values already calibrated by its software): the
   values as stored; converted when a :class:`RadiometricCalibration` is known, kept as raw counts
   (unit "counts") otherwise.
-- FLIR radiometric JPEG (an ``APP1 FLIR`` block with the raw sensor image and the camera's Planck
-  constants): decoded through ``flyr`` when it is installed (an optional dependency,
-  ``pip install flyr``), which returns degrees Celsius; without ``flyr`` the file is read as the
-  8-bit picture it also is, and that is said in the unit.
+- FLIR radiometric JPEG (``APP1 FLIR`` segments with the FFF records of the raw sensor image and
+  the camera's calibration, handheld cameras and the FLIR cores of drone payloads): read by
+  :mod:`photogram.thermal.flir` (no third-party reader), converted to object temperatures in °C
+  with the file's own Planck constants, emissivity, distance, humidity and reflected / atmospheric
+  / window temperatures (unit "degC"). ``flyr`` (the optional extra ``photogram[thermal]``) is
+  tried, once per file, only for FFF variants that reader does not know; damaged FLIR data, or
+  data neither reads, raises :class:`~photogram.thermal.flir.FlirFormatError` saying which file
+  and why. A FLIR JPEG whose FFF data has no raw thermal record is only a picture and is read as
+  an 8-bit rendering. Bare FFF frames (``.fff``, as FLIR SDKs and drone cores write them) are
+  read the same way.
 - plain 8-bit thermal JPEG / PNG (a palette or grey rendering, e.g. the Thermitage RadJPG set): the
   grey levels, unit "gray levels (8-bit rendering, not radiometric)".
 
@@ -28,6 +34,9 @@ unit string, so a model never holds numbers of unknown meaning.
 
 from __future__ import annotations
 
+import importlib.metadata
+import io
+import logging
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -36,9 +45,11 @@ from pathlib import Path
 import numpy as np
 
 from photogram.io.images import read_image
+from photogram.thermal.flir import FlirFormatError, read_flir_bytes
 from photogram.thermal.preprocess import gray_values
 
 __all__ = [
+    "FlirFormatError",
     "RadiometricCalibration",
     "RadiometricImage",
     "check_uniform_bit_depth",
@@ -48,6 +59,8 @@ __all__ = [
 ]
 
 PathLike = str | os.PathLike
+
+logger = logging.getLogger(__name__)
 
 UNIT_COUNTS = "counts"
 UNIT_GRAY8 = "gray levels (8-bit rendering, not radiometric)"
@@ -125,8 +138,8 @@ class RadiometricImage:
     Attributes:
         values: (H, W) float64 values in ``unit`` (NaN where undefined).
         unit: what the values are ("counts", "degC", "gray levels (...)").
-        bits: bits per sample of the stored data (8, 16, 32 for float), or 0 for a FLIR JPEG's raw block.
-        source: "tiff/png", "flir-jpeg (flyr)" or "8-bit rendering".
+        bits: bits per sample of the stored data (8, 16, 32 for float; 16 for a FLIR JPEG's raw image).
+        source: "tiff/png", "flir-jpeg", "flir-fff", "flir-jpeg (flyr)" or "8-bit rendering".
         path: the file.
     """
 
@@ -146,29 +159,78 @@ def flyr_available() -> bool:
     return True
 
 
-def _has_flir_block(path: Path) -> bool:
-    """A JPEG with an APP1 segment whose identifier is ``FLIR`` (FLIR's radiometric container)."""
-    try:
-        with open(path, "rb") as f:
-            head = f.read(1 << 16)
-    except OSError:
-        return False
-    return head[:2] == b"\xff\xd8" and b"FLIR\x00" in head
+#: files whose FLIR data could not be read: (path, size, mtime) -> why, so that a stage that reads
+#: an image once per model does not pay for (nor log) the same failure again
+_FLIR_FAILURES: dict[tuple[str, int, int], str] = {}
+_FLIR_FAILURES_MAX = 4096
 
 
 def _read_flir_jpeg(path: Path) -> RadiometricImage | None:
-    """Celsius values of a FLIR radiometric JPEG through ``flyr``; None when flyr is missing or
-    the file has no thermal data it can decode."""
+    """Celsius values of a FLIR radiometric JPEG (:mod:`photogram.thermal.flir`, then ``flyr`` as a
+    fallback); None when the file holds no FLIR thermal data (no ``APP1 FLIR`` segment, or FFF data
+    without a raw thermal record) or cannot be opened (:func:`read_image` then says why).
+
+    Raises:
+        FlirFormatError: FLIR data that cannot be read: names the file and our reader's reason; where
+            the FFF data is an unknown variant (not damaged), also what flyr said or that it is not
+            installed. Remembered per file (path, size, modification time), so a second read fails at
+            once with the same message.
+    """
+    try:
+        stat = path.stat()
+        key = (str(path.resolve()), stat.st_size, stat.st_mtime_ns)
+        if key in _FLIR_FAILURES:
+            raise FlirFormatError(path, _FLIR_FAILURES[key])
+        data = path.read_bytes()
+    except OSError:
+        return None
+    try:
+        thermogram = read_flir_bytes(data, path)
+    except FlirFormatError as err:
+        try:
+            if not err.other_reader_may_help:
+                raise  # damaged data: no reader can do better, and flyr may loop for minutes on it
+            return _read_with_flyr(data, path, err)
+        except FlirFormatError as final:
+            if len(_FLIR_FAILURES) >= _FLIR_FAILURES_MAX:
+                _FLIR_FAILURES.clear()
+            _FLIR_FAILURES[key] = final.problem
+            raise
+    if thermogram is None:
+        return None
+    source = "flir-fff" if data[:4] in (b"FFF\x00", b"AFF\x00") else "flir-jpeg"
+    return RadiometricImage(thermogram.celsius(), "degC", 16, source, path)
+
+
+def _flyr_version() -> str:
+    try:
+        return importlib.metadata.version("flyr")
+    except importlib.metadata.PackageNotFoundError:
+        return "(version unknown)"
+
+
+def _read_with_flyr(data: bytes, path: Path, own: FlirFormatError) -> RadiometricImage:
+    """The fallback: ``flyr`` on the bytes already read (one attempt, any exception it raises caught).
+
+    Raises:
+        FlirFormatError: flyr is not installed, fails, or returns no 2-D image; the message carries
+            ``own.problem`` (why our reader failed) and flyr's exception.
+    """
     try:
         import flyr
     except ImportError:
-        return None
+        raise FlirFormatError(path, f"{own.problem}; the optional fallback reader flyr is not installed "
+                                    "(pip install 'photogram[thermal]')") from own
     try:
-        thermogram = flyr.unpack(str(path))
-        celsius = np.asarray(thermogram.celsius, dtype=np.float64)
-    except Exception:  # flyr raises many kinds of error for non-FLIR or damaged files
-        return None
-    return RadiometricImage(celsius, "degC", 0, "flir-jpeg (flyr)", path)
+        celsius = np.asarray(flyr.unpack(io.BytesIO(data)).celsius, dtype=np.float64)
+    except Exception as exc:  # flyr raises KeyError, ValueError, OverflowError, ... on files it cannot parse
+        raise FlirFormatError(path, f"{own.problem}; the fallback reader flyr {_flyr_version()} (installed) "
+                                    f"cannot read it either: {type(exc).__name__}: {exc}") from exc
+    if celsius.ndim != 2 or not np.isfinite(celsius).any():
+        raise FlirFormatError(path, f"{own.problem}; flyr returned no finite temperature image "
+                                    f"(shape {celsius.shape})")
+    logger.info("%s: read through flyr (photogram's FLIR reader: %s)", path.name, own.problem)
+    return RadiometricImage(celsius, "degC", 16, "flir-jpeg (flyr)", path)
 
 
 def _bits_of(array: np.ndarray) -> int:
@@ -183,27 +245,26 @@ def read_radiometric(path: PathLike, calibration: RadiometricCalibration | None 
     """The measurement values of a thermal image file, with their unit (see the module docstring).
 
     Args:
-        path: a 16-bit TIFF/PNG, a FLIR radiometric JPEG (needs ``flyr``) or an 8-bit image.
+        path: a 16-bit TIFF/PNG, a FLIR radiometric JPEG (or bare FLIR ``.fff`` frame) or an
+            8-bit image.
         calibration: conversion of the raw values of 16-bit / float files (None: kept as counts).
-            Not applied to FLIR JPEGs (flyr converts them with the file's own constants) nor to
-            8-bit renderings (their grey levels are not linear in anything known).
+            Not applied to FLIR JPEGs (converted with the file's own constants) nor to 8-bit
+            renderings (their grey levels are not linear in anything known).
     Returns:
         a :class:`RadiometricImage`.
     Raises:
         ImageReadError / OSError: the file cannot be read (see :func:`photogram.io.images.read_image`).
+        FlirFormatError: a FLIR radiometric JPEG whose thermal data cannot be read (says why).
     """
     path = Path(path)
-    if path.suffix.lower() in (".jpg", ".jpeg") and _has_flir_block(path):
+    if path.suffix.lower() in (".jpg", ".jpeg", ".fff"):
         flir = _read_flir_jpeg(path)
         if flir is not None:
             return flir
     raw = gray_values(read_image(path))
     bits = _bits_of(raw)
     if raw.dtype == np.uint8:
-        unit = UNIT_GRAY8
-        if _has_flir_block(path):
-            unit += "; a FLIR radiometric JPEG: install flyr to read its temperatures"
-        return RadiometricImage(raw.astype(np.float64), unit, 8, "8-bit rendering", path)
+        return RadiometricImage(raw.astype(np.float64), UNIT_GRAY8, 8, "8-bit rendering", path)
     calibration = calibration or RadiometricCalibration()
     return RadiometricImage(calibration.apply(raw), calibration.unit, bits, "tiff/png", path)
 
