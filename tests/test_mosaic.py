@@ -234,3 +234,16 @@ def test_orthophoto_of_a_reconstructed_plane_matches_the_texture(scene):
     with pytest.raises(ValueError, match="no registered image"):
         orthophoto(rec, {}, T, gsd=gsd)
     assert isinstance(T, Rigid3)
+
+
+def test_mosaic_options_are_checked_when_made():
+    assert MosaicOptions(reference=0, bands=1, scale=0.5).bands == 1
+    for bad, message in [({"max_error": 0.0}, "max_error must be > 0"),
+                         ({"min_inliers": 0}, "min_inliers must be >= 1"),
+                         ({"reference": -1}, "reference must be >= 0"), ({"blend": "poisson"}, "blend must be"),
+                         ({"bands": 0}, "bands must be >= 1"), ({"scale": -1.0}, "scale must be > 0"),
+                         ({"scale": float("nan")}, "scale must be a finite number"),
+                         ({"min_inliers": 2.5}, "min_inliers must be an integer"),
+                         ({"max_canvas_pixels": 0}, "max_canvas_pixels must be >= 1")]:
+        with pytest.raises(ValueError, match=message):
+            MosaicOptions(**bad)

@@ -570,6 +570,32 @@ class MosaicOptions:
     scale: float = 1.0
     affine: bool = False
 
+    def __post_init__(self) -> None:
+        def number(name: str, value, integer: bool = False) -> float:
+            ok = isinstance(value, (int, np.integer)) if integer else isinstance(value, (int, float, np.number))
+            if isinstance(value, bool) or not ok or not np.isfinite(value):
+                kind = "an integer" if integer else "a finite number"
+                raise ValueError(f"MosaicOptions: {name} must be {kind}, got {value!r}")
+            return value
+
+        problems = []
+        if not number("max_error", self.max_error) > 0:
+            problems.append(f"max_error must be > 0, got {self.max_error}")
+        if not number("min_inliers", self.min_inliers, integer=True) >= 1:
+            problems.append(f"min_inliers must be >= 1, got {self.min_inliers}")
+        if self.reference is not None and not number("reference", self.reference, integer=True) >= 0:
+            problems.append(f"reference must be >= 0 or None, got {self.reference}")
+        if self.blend not in ("multiband", "feather", "none"):
+            problems.append(f"blend must be 'multiband', 'feather' or 'none', got {self.blend!r}")
+        if not number("bands", self.bands, integer=True) >= 1:
+            problems.append(f"bands must be >= 1, got {self.bands}")
+        if not number("max_canvas_pixels", self.max_canvas_pixels, integer=True) >= 1:
+            problems.append(f"max_canvas_pixels must be >= 1, got {self.max_canvas_pixels}")
+        if not number("scale", self.scale) > 0:
+            problems.append(f"scale must be > 0, got {self.scale}")
+        if problems:
+            raise ValueError(f"MosaicOptions: {'; '.join(problems)}")
+
 
 @dataclass
 class MosaicResult:

@@ -15,45 +15,97 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+from collections.abc import Iterator
 from pathlib import Path
 
+from photogram.commands._common import (
+    existing_folder,
+    image_output_path,
+    nonnegative_int,
+    output_file,
+    positive_float,
+    positive_int,
+)
+
 __all__ = ["expand_images", "register"]
+
+MOSAIC_DESCRIPTION = """\
+A mosaic of images of a plane (or from a camera rotating about its centre), registered by homographies:
+chained from a reference image along the strongest pairs and adjusted together over all pairs, then
+warped into the reference's frame and blended (multi-band by default, or feathered). Prints the pairs,
+the canvas and the seam check: the median photometric residual |I_i - I_j| of every overlapping pair
+after warping (grey levels)."""
+
+ORTHOPHOTO_DESCRIPTION = """\
+An orthophoto of a reconstructed scene (a workspace or a COLMAP model folder) whose dominant plane is
+fitted by RANSAC: every registered image is projected orthographically on the plane at a ground
+sampling distance (--gsd, model units per pixel; default: the images' native resolution).
+--plane-model DIR also writes the model expressed in the plane's frame (z = 0 on the plane, +z towards
+the cameras)."""
 
 
 def register(commands) -> None:
     """Add the ``mosaic`` and ``orthophoto`` sub-commands to the ``argparse`` sub-parsers ``commands``."""
     p = commands.add_parser("mosaic", help="a mosaic of images related by homographies (planar scene or rotation)",
-                            description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                            description=MOSAIC_DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("images", nargs="+", help="image files or folders (at least 2 images)")
-    p.add_argument("-o", "--output", required=True, help="mosaic image file (.png, .jpg, .tif)")
-    p.add_argument("--reference", type=int, default=None,
-                   help="index (0-based, in the sorted input order) of the reference image; default: best connected")
-    p.add_argument("--blend", choices=("multiband", "feather", "none"), default="multiband")
-    p.add_argument("--bands", type=int, default=5, help="multi-band levels (default 5)")
+    p.add_argument("-o", "--output", required=True, type=image_output_path,
+                   help="mosaic image file; its extension picks the format (.png, .jpg, .tif, ...)")
+    p.add_argument("--reference", type=nonnegative_int, default=None,
+                   help="index (0-based, in the sorted input order) of the reference image "
+                        "(default: the best connected one)")
+    p.add_argument("--blend", choices=("multiband", "feather", "none"), default="multiband",
+                   help="how overlapping images are blended (default: %(default)s)")
+    p.add_argument("--bands", type=positive_int, default=5, help="multi-band levels (default: %(default)s)")
     p.add_argument("--no-adjust", action="store_true", help="chained homographies only, no global adjustment")
-    p.add_argument("--max-error", type=float, default=2.0, help="homography inlier threshold, pixels (default 2)")
-    p.add_argument("--min-inliers", type=int, default=30, help="inliers a pair needs to link two images")
-    p.add_argument("--max-image-size", type=int, default=1600, help="longest side for feature detection")
-    p.add_argument("--max-features", type=int, default=8192, help="features per image")
+    p.add_argument("--max-error", type=positive_float, default=2.0,
+                   help="homography inlier threshold, pixels (default: %(default)s)")
+    p.add_argument("--min-inliers", type=positive_int, default=30,
+                   help="inliers a pair needs to link two images (default: %(default)s)")
+    p.add_argument("--max-image-size", type=nonnegative_int, default=1600,
+                   help="longest side for feature detection, pixels; 0: full resolution (default: %(default)s)")
+    p.add_argument("--max-features", type=nonnegative_int, default=8192,
+                   help="features per image; 0: no limit (default: %(default)s)")
     p.add_argument("--affine", action="store_true", help="affine-simulated SIFT (strong viewpoint changes, slower)")
-    p.add_argument("--scale", type=float, default=1.0, help="mosaic pixels per reference-image pixel (default 1)")
-    p.add_argument("--report", default=None, help="also write a JSON report here")
+    p.add_argument("--scale", type=positive_float, default=1.0,
+                   help="mosaic pixels per reference-image pixel (default: %(default)s)")
+    p.add_argument("--report", type=output_file, default=None,
+                   help="also write a JSON report to this file (default: none)")
     p.add_argument("--quiet", action="store_true", help="no progress log")
     p.set_defaults(func=_cmd_mosaic)
 
     o = commands.add_parser("orthophoto", help="orthographic projection of a reconstructed planar scene",
-                            description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                            description=ORTHOPHOTO_DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
     o.add_argument("model", help="workspace (with sparse/<k>) or COLMAP model folder")
-    o.add_argument("--images", required=True, help="the image folder of the model")
-    o.add_argument("-o", "--output", required=True, help="orthophoto image file")
-    o.add_argument("--model-index", type=int, default=0, help="model k of a workspace (default 0)")
-    o.add_argument("--gsd", type=float, default=None, help="ground sampling distance, model units per pixel")
-    o.add_argument("--blend", choices=("multiband", "feather", "none"), default="multiband")
-    o.add_argument("--plane-threshold", type=float, default=None,
+    o.add_argument("--images", required=True, type=existing_folder, help="the image folder of the model")
+    o.add_argument("-o", "--output", required=True, type=image_output_path,
+                   help="orthophoto image file; its extension picks the format (.png, .jpg, .tif, ...)")
+    o.add_argument("--model-index", type=nonnegative_int, default=0,
+                   help="model k of a workspace (default: %(default)s)")
+    o.add_argument("--gsd", type=positive_float, default=None,
+                   help="ground sampling distance, model units per pixel (default: the images' native resolution)")
+    o.add_argument("--blend", choices=("multiband", "feather", "none"), default="multiband",
+                   help="how overlapping images are blended (default: %(default)s)")
+    o.add_argument("--plane-threshold", type=positive_float, default=None,
                    help="plane RANSAC inlier distance in model units (default: adaptive)")
-    o.add_argument("--plane-model", default=None, help="write the model in the plane's frame (z = 0) to this folder")
-    o.add_argument("--report", default=None, help="also write a JSON report here")
+    o.add_argument("--plane-model", default=None,
+                   help="also write the model in the plane's frame (z = 0) to this folder (default: none)")
+    o.add_argument("--report", type=output_file, default=None,
+                   help="also write a JSON report to this file (default: none)")
     o.set_defaults(func=_cmd_orthophoto)
+
+
+@contextlib.contextmanager
+def _opencv_errors() -> Iterator[None]:
+    """Turn an OpenCV failure (``cv2.error``, which the CLI does not catch) into a one-line RuntimeError."""
+    import cv2
+
+    try:
+        yield
+    except cv2.error as err:
+        text = " ".join(str(err).split())
+        raise RuntimeError(f"OpenCV failed: {text}") from err
 
 
 def expand_images(inputs: list[str]) -> list[Path]:
@@ -73,18 +125,33 @@ def expand_images(inputs: list[str]) -> list[Path]:
 
 
 def _write_image(path: str, image) -> None:
+    """Encode ``image`` by the extension of ``path`` and write it atomically (ValueError naming the file)."""
     import cv2
 
     from photogram.io.atomic import atomic_write_bytes
 
     suffix = Path(path).suffix.lower() or ".png"
-    ok, data = cv2.imencode(suffix, image)
+    try:
+        ok, data = cv2.imencode(suffix, image)
+    except cv2.error as err:
+        raise ValueError(f"{path}: OpenCV cannot encode this {image.dtype} image with {image.ndim} dimension(s) "
+                         f"as {suffix}: {' '.join(str(err).split())}") from None
     if not ok:
         raise ValueError(f"{path}: OpenCV cannot encode a {suffix} image")
     atomic_write_bytes(path, data.tobytes())
 
 
 def _cmd_mosaic(args: argparse.Namespace) -> int:
+    with _opencv_errors():
+        return _mosaic(args)
+
+
+def _cmd_orthophoto(args: argparse.Namespace) -> int:
+    with _opencv_errors():
+        return _orthophoto(args)
+
+
+def _mosaic(args: argparse.Namespace) -> int:
     import logging
 
     import numpy as np
@@ -135,7 +202,7 @@ def _cmd_mosaic(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_orthophoto(args: argparse.Namespace) -> int:
+def _orthophoto(args: argparse.Namespace) -> int:
     import numpy as np
 
     from photogram.io.atomic import atomic_write_json

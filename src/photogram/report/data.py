@@ -1,14 +1,21 @@
 """What a report shows, gathered from a workspace (database, models, stage records, reports/*.json).
 
 Everything is read, nothing is recomputed, so a report of a failed or partial run still shows what
-exists (features and matches without a model, a model without ground truth, ...). Each part that
-cannot be read is recorded in :attr:`ReportData.problems` with the reason instead of failing.
+exists (features and matches without a model, a model without ground truth, ...). Each optional part
+that cannot be read (a stage record, a report document, a dense cloud) is recorded in
+:attr:`ReportData.problems` with the reason instead of failing.
+
+A database or a model that exists but cannot be read is different: a page built without it would say
+"0 models" and give a wrong cause, so it is recorded in :attr:`ReportData.unreadable` with the file,
+the problem and how to recover, and :func:`photogram.report.write_report` refuses to write a page
+(:class:`UnreadableWorkspaceError`).
 """
 
 from __future__ import annotations
 
 import json
 import logging
+import sqlite3
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,6 +26,11 @@ from photogram.io.workspace import Workspace
 from photogram.scene.reconstruction import Reconstruction
 
 logger = logging.getLogger(__name__)
+
+
+class UnreadableWorkspaceError(ValueError):
+    """The workspace's database or one of its models exists but cannot be read (the message names the
+    file, the problem and how to recover); no report is written."""
 
 
 @dataclass
@@ -53,7 +65,10 @@ class ReportData:
         sections: other ``reports/<name>.json`` documents by name (evaluation, classical, thermal,
             dense, radiance, ...), shown when present.
         pictures: PNG/JPEG files under ``reports/`` (shown in the section their name starts with).
-        problems: what could not be read, and why.
+        problems: optional parts that could not be read, and why (the page lists them).
+        unreadable: the database or models that exist but cannot be read: one message each, naming the
+            file, the problem and the recovery. A report of such a workspace would be wrong, so
+            :func:`photogram.report.write_report` raises :class:`UnreadableWorkspaceError` instead.
     """
 
     root: Path
@@ -65,6 +80,7 @@ class ReportData:
     sections: dict[str, Any] = field(default_factory=dict)
     pictures: list[Path] = field(default_factory=list)
     problems: list[str] = field(default_factory=list)
+    unreadable: list[str] = field(default_factory=list)
 
     @property
     def num_registered(self) -> int:
@@ -117,14 +133,24 @@ def _database_part(ws: Workspace, data: ReportData) -> None:
             data.images[i].verified_pairs += 1
 
 
-def _models_part(ws: Workspace, data: ReportData) -> None:
+def _model_indices(root: Path) -> list[int]:
+    """Indices k of the ``sparse/<k>/`` folders, ascending (as :meth:`Workspace.model_indices`)."""
+    sparse = root / "sparse"
+    if not sparse.is_dir():
+        return []
+    return sorted(int(p.name) for p in sparse.iterdir()
+                  if p.is_dir() and p.name.isdigit() and str(int(p.name)) == p.name)
+
+
+def _models_part(root: Path, data: ReportData) -> None:
     from photogram.io.colmap_model import read_model
 
-    for k in ws.model_indices():
+    for k in _model_indices(root):
         try:
-            data.models.append(read_model(ws.sparse_dir(k, create=False)))
+            data.models.append(read_model(root / "sparse" / str(k)))
         except (OSError, ValueError) as err:
-            data.problems.append(f"sparse/{k}: unreadable model ({err})")
+            data.unreadable.append(f"model sparse/{k} is unreadable: {_one_line(err)}; re-run `photogram map "
+                                   f"{root}` to rebuild the models from the database")
     by_name = {row.name: row for row in data.images.values()}
     order = data.mapping.get("registration_order", {})
     for k, model in enumerate(data.models):
@@ -153,6 +179,9 @@ def _models_part(ws: Workspace, data: ReportData) -> None:
 def gather_report_data(workspace: str | Path) -> ReportData:
     """Read everything a report shows from ``workspace`` (see :class:`ReportData`).
 
+    A database or model that exists but cannot be read is recorded in :attr:`ReportData.unreadable`
+    (not raised: the caller decides; :func:`photogram.report.write_report` raises).
+
     Raises:
         FileNotFoundError: ``workspace`` is not a folder.
     """
@@ -165,15 +194,29 @@ def gather_report_data(workspace: str | Path) -> ReportData:
         data.mapping = _read_json(reports / "mapping.json", data.problems) or {}
     if (root / "stages.json").is_file():
         data.stages = (_read_json(root / "stages.json", data.problems) or {}).get("stages", {})
-    if (root / "database.db").is_file():
+    database = root / Workspace.DATABASE_NAME
+    database_error: Exception | None = None
+    if database.is_file():
         try:
             with Workspace(root, readonly=True) as ws:
                 _database_part(ws, data)
-                _models_part(ws, data)
-        except (OSError, ValueError) as err:
-            data.problems.append(f"database.db: unreadable ({err})")
+        except (OSError, ValueError, sqlite3.Error) as err:
+            database_error = err
+            data.images.clear()  # a part read before the failure would show wrong counts
+            data.pair_inliers = np.zeros((0, 0), dtype=np.int64)
     else:
         data.problems.append("no database.db: the features stage has not run")
+    _models_part(root, data)
+    if database_error is not None:
+        text = _one_line(database_error)
+        if str(database) not in text:
+            text = f"{database}: {text}"
+        if data.models and not data.unreadable:
+            recovery = ("the models in sparse/ are intact — move database.db aside and re-run "
+                        "`photogram reconstruct` to rebuild it")
+        else:
+            recovery = "move database.db aside and re-run `photogram reconstruct` to rebuild it"
+        data.unreadable.insert(0, f"the database is unreadable: {text}; {recovery}")
     if reports.is_dir():
         for path in sorted(reports.glob("*.json")):
             if path.stem != "mapping":
@@ -181,9 +224,14 @@ def gather_report_data(workspace: str | Path) -> ReportData:
                 if section is not None:
                     data.sections[path.stem] = section
         data.pictures = sorted(p for p in reports.rglob("*") if p.suffix.lower() in (".png", ".jpg", ".jpeg"))
-    if not data.models and data.images:
+    if not data.models and data.images and not data.unreadable:
         data.problems.append(_why_no_model(data))
     return data
+
+
+def _one_line(err: BaseException) -> str:
+    """The message of ``err`` on one line."""
+    return " ".join(str(err).split()) or type(err).__name__
 
 
 def _why_no_model(data: ReportData) -> str:

@@ -20,7 +20,7 @@ import numpy as np
 
 from photogram.io.atomic import atomic_write_text
 from photogram.report import plots
-from photogram.report.data import ReportData, gather_report_data
+from photogram.report.data import ReportData, UnreadableWorkspaceError, gather_report_data
 from photogram.report.viewer import (
     VIEWER_CSS,
     Layer,
@@ -228,8 +228,8 @@ def render_report(data: ReportData, image_dir: Path | None = None, max_points: i
     parts = [f"<h1>photogram report: {_e(data.root.name)}</h1>",
              f'<div class="sub">{_e(data.root.resolve())} · photogram {__version__} · '
              f"{datetime.datetime.now().astimezone():%Y-%m-%d %H:%M %Z}</div>"]
-    if data.problems:
-        items = "".join(f"<li>{_e(p)}</li>" for p in data.problems)
+    if data.problems or data.unreadable:
+        items = "".join(f"<li>{_e(p)}</li>" for p in [*data.unreadable, *data.problems])
         parts.append(f'<div class="problems"><b>What is missing or failed</b><ul>{items}</ul></div>')
     parts += ["<h2>Summary</h2>", _summary_part(data)]
     if viewer_html:
@@ -275,15 +275,29 @@ def write_report(workspace: str | os.PathLike, output: str | os.PathLike | None 
                  image_dir: str | os.PathLike | None = None, max_points: int = 1_000_000) -> Path:
     """Write ``report.html`` for a workspace (default ``WORKSPACE/report.html``); returns its path.
 
+    The page is written atomically (a temporary file renamed over it), and only when the workspace can
+    be read: a corrupt database or model leaves an existing page as it was.
+
     Args:
         workspace: the workspace folder.
         output: where to write the page.
         image_dir: the images (for the viewer's thumbnails); default: the folder the features stage read.
-        max_points: the sparse cloud is subsampled to this many points in the viewer.
+        max_points: the sparse cloud is subsampled to this many points in the viewer (at least 1).
+    Raises:
+        FileNotFoundError: ``workspace`` is not a folder.
+        UnreadableWorkspaceError (a ValueError): the database or a model exists but cannot be read; the
+            message names the file, the problem and how to recover.
+        ValueError: ``max_points`` < 1.
+        OSError: the page cannot be written.
     """
+    if isinstance(max_points, bool) or not isinstance(max_points, (int, np.integer)) or max_points < 1:
+        raise ValueError(f"write_report: max_points must be an integer >= 1, got {max_points!r}")
     data = gather_report_data(workspace)
+    path = Path(output) if output is not None else Path(workspace) / "report.html"
+    if data.unreadable:
+        kept = f"; {path} is left as it was" if path.exists() else ""
+        raise UnreadableWorkspaceError(f"{Path(workspace)}: {'; also '.join(data.unreadable)}{kept}")
     folder = Path(image_dir) if image_dir is not None else _image_dir(data)
     page = render_report(data, folder, max_points)
-    path = Path(output) if output is not None else Path(workspace) / "report.html"
     atomic_write_text(path, page)
     return path
