@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import sys
+import traceback
 
 # modules of photogram.commands, each with register(commands); one line per command family
 COMMAND_MODULES: tuple[str, ...] = ("calibrate", "undistort", "homography", "mosaic", "report", "dense",
@@ -58,12 +60,13 @@ def _configs(args: argparse.Namespace):
                            sequential_window=getattr(args, "window", 10), pairs_file=pairs_file,
                            num_workers=getattr(args, "workers", 0), guided=getattr(args, "guided_matching", False),
                            matching=MatchingOptions(ratio=getattr(args, "ratio", 0.8)), seed=getattr(args, "seed", 0))
-    fixed = getattr(args, "fix_intrinsics", False) or (getattr(args, "camera", None) is not None
-                                                       and not getattr(args, "refine_intrinsics", False))
+    known = getattr(args, "camera", None) is not None or getattr(args, "known_camera", False)
+    fixed = getattr(args, "fix_intrinsics", False) or (known and not getattr(args, "refine_intrinsics", False))
+    max_error = getattr(args, "max_reproj_error", None)
     mapper = dataclasses.replace(MapperOptions(), refine_focal=not fixed, refine_extra=not fixed,
                                  refine_principal_point=getattr(args, "refine_principal_point", False),
-                                 max_reproj_error_px=getattr(args, "max_reproj_error", None)
-                                 or MapperOptions.max_reproj_error_px, seed=getattr(args, "seed", 0))
+                                 max_reproj_error_px=MapperOptions.max_reproj_error_px if max_error is None
+                                 else max_error, seed=getattr(args, "seed", 0))
     return features, matching, mapper
 
 
@@ -115,15 +118,12 @@ def _logging(args: argparse.Namespace, workspace: str | None = None) -> None:
         handler.setLevel(logging.DEBUG)
         handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
         root.addHandler(handler)
-        logging.getLogger("photogram").info("photogram %s", " ".join(sys.argv[1:]) or args.command)
+        logging.getLogger("photogram").debug("photogram %s", " ".join(sys.argv[1:]) or args.command)
     for noisy in ("numba", "matplotlib", "PIL"):
         logging.getLogger(noisy).setLevel(logging.WARNING)
 
 
 def _cmd_reconstruct(args: argparse.Namespace) -> int:
-    import time
-    from pathlib import Path
-
     if getattr(args, "given_matches", None) or getattr(args, "report_stages", False):
         if not args.given_matches:
             raise ValueError("--report-stages needs --given-matches DIR")
@@ -134,11 +134,32 @@ def _cmd_reconstruct(args: argparse.Namespace) -> int:
         raise ValueError("give the image folder (or --given-matches DIR)")
 
     from photogram.io.workspace import Workspace
-    from photogram.pipeline import mapping_route, run_features, run_mapping, run_matching
 
+    _check_image_source(args.images)  # before the workspace is made: a mistyped path leaves nothing behind
     _logging(args, args.output)
     timings = {}
+    with Workspace(args.output) as ws, ws.exclusive("photogram reconstruct"):
+        return _reconstruct_in(ws, args, timings)
+
+
+def _check_image_source(images: str) -> None:
+    from pathlib import Path
+
+    from photogram.io.video import is_video_file
+
+    path = Path(images)
+    if not path.exists():
+        raise FileNotFoundError(f"{images}: no such image folder or video file")
+    if not path.is_dir() and not is_video_file(images):
+        raise ValueError(f"{images}: not a folder of images nor a video file")
+
+
+def _reconstruct_in(ws, args: argparse.Namespace, timings: dict) -> int:
+    import time
+    from pathlib import Path
+
     from photogram.io.video import extract_video_frames, is_video_file
+    from photogram.pipeline import mapping_route, run_features, run_mapping, run_matching
 
     if is_video_file(args.images):  # frames sampled into the workspace, then matched in sequence
         start = time.perf_counter()
@@ -152,26 +173,25 @@ def _cmd_reconstruct(args: argparse.Namespace) -> int:
             args.pairs = "sequential"
         timings["video"] = time.perf_counter() - start
     features, matching, mapper = _configs(args)
-    with Workspace(args.output) as ws:
-        start = time.perf_counter()
-        report = run_features(ws, args.images, features, gps_accuracy=_gps_accuracy(args))
-        timings["features"] = time.perf_counter() - start
-        start = time.perf_counter()
-        run_matching(ws, matching)
-        timings["matching"] = time.perf_counter() - start
-        start = time.perf_counter()
-        _, route_mapper = mapping_route(ws, args.intrinsics, args.camera)
-        models, mapping = run_mapping(ws, mapper, image_dir=args.images, mapper=route_mapper,
-                                      gps_priors=not args.no_gps_priors)
-        timings["mapping"] = time.perf_counter() - start
-        thermal_lines: list[str] = []
-        if features.thermal is not None and models:  # per-point temperatures, reports/thermal.json
-            from photogram.thermal.stage import run_thermal_for_cli
+    start = time.perf_counter()
+    report = run_features(ws, args.images, features, gps_accuracy=args.gps_accuracy, overwrite=args.overwrite)
+    timings["features"] = time.perf_counter() - start
+    start = time.perf_counter()
+    run_matching(ws, matching)
+    timings["matching"] = time.perf_counter() - start
+    start = time.perf_counter()
+    _, route_mapper = mapping_route(ws, args.intrinsics, args.camera)
+    models, mapping = run_mapping(ws, mapper, image_dir=args.images, mapper=route_mapper,
+                                  gps_priors=not args.no_gps_priors)
+    timings["mapping"] = time.perf_counter() - start
+    thermal_lines: list[str] = []
+    if features.thermal is not None and models:  # per-point temperatures, reports/thermal.json
+        from photogram.thermal.stage import run_thermal_for_cli
 
-            start = time.perf_counter()
-            thermal_lines = run_thermal_for_cli(ws, args, models, features.thermal, report.failed)
-            timings["thermal"] = time.perf_counter() - start
-        names = {i: r.name for i, r in ws.db.images().items()}
+        start = time.perf_counter()
+        thermal_lines = run_thermal_for_cli(ws, args, models, features.thermal, report.failed)
+        timings["thermal"] = time.perf_counter() - start
+    names = {i: r.name for i, r in ws.db.images().items()}
     if getattr(args, "dense", False) and models:  # depth maps, fused points, mesh of model 0
         from photogram.commands.dense import dense_config, print_dense_report
         from photogram.dense.pipeline import run_dense
@@ -202,9 +222,11 @@ def _cmd_features(args: argparse.Namespace) -> int:
     from photogram.io.workspace import Workspace
     from photogram.pipeline import run_features
 
+    _check_image_source(args.images)
     _logging(args, args.output)
-    with Workspace(args.output) as ws:
-        report = run_features(ws, args.images, _configs(args)[0], gps_accuracy=_gps_accuracy(args))
+    with Workspace(args.output) as ws, ws.exclusive("photogram features"):
+        report = run_features(ws, args.images, _configs(args)[0], gps_accuracy=args.gps_accuracy,
+                              overwrite=args.overwrite)
     print(f"photogram features: {report.processed} images processed, {report.skipped} already done, "
           f"{len(report.failed)} skipped, {report.seconds:.1f} s")
     for name, reason in sorted(report.failed.items()):
@@ -214,10 +236,11 @@ def _cmd_features(args: argparse.Namespace) -> int:
 
 def _cmd_match(args: argparse.Namespace) -> int:
     from photogram.io.workspace import Workspace
-    from photogram.pipeline import run_matching
+    from photogram.pipeline import require_stages, run_matching
 
-    _logging(args, args.workspace)
-    with Workspace(args.workspace) as ws:
+    with Workspace(args.workspace, must_exist=True) as ws, ws.exclusive("photogram match"):
+        _logging(args, args.workspace)
+        require_stages(ws, "matching")
         report = run_matching(ws, _configs(args)[1])
     print(f"photogram match: {report.processed} pairs matched and verified, {report.skipped} already done, "
           f"{report.seconds:.1f} s")
@@ -226,10 +249,13 @@ def _cmd_match(args: argparse.Namespace) -> int:
 
 def _cmd_map(args: argparse.Namespace) -> int:
     from photogram.io.workspace import Workspace
-    from photogram.pipeline import run_mapping
+    from photogram.pipeline import require_stages, run_mapping
 
-    _logging(args, args.workspace)
-    with Workspace(args.workspace) as ws:
+    with Workspace(args.workspace, must_exist=True) as ws, ws.exclusive("photogram map"):
+        _logging(args, args.workspace)
+        require_stages(ws, "mapping")
+        features_info = (ws.stage_record("features") or {}).get("info") or {}
+        args.known_camera = bool(features_info.get("camera_file"))
         models, mapping = run_mapping(ws, _configs(args)[2], image_dir=args.images,
                                       gps_priors=not args.no_gps_priors)
         names = {i: r.name for i, r in ws.db.images().items()}
@@ -264,50 +290,71 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     from photogram import __version__
+    from photogram.commands._common import (
+        float_range,
+        int_range,
+        nonnegative_float,
+        nonnegative_int,
+        positive_float,
+        positive_int,
+        unit_interval_float,
+    )
 
     parser = argparse.ArgumentParser(prog="photogram", description="Photogrammetry from photographs, on the CPU.")
     parser.add_argument("--version", action="version", version=f"photogram {__version__}")
-    commands = parser.add_subparsers(dest="command", required=True)
+    parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     demo = commands.add_parser("demo", help="run the embedded synthetic reconstruction demo")
     demo.add_argument("--two-view", action="store_true", help="the two-view geometry demo instead")
-    demo.add_argument("--views", type=int, default=10, help="rendered views (default 10)")
-    demo.add_argument("--workspace", default=None, help="keep the images and workspace here")
-    demo.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    demo.add_argument("--points", type=int, default=500, help="number of matches (default 500)")
-    demo.add_argument("--noise", type=float, default=0.5, help="pixel noise sigma (default 0.5)")
-    demo.add_argument("--outliers", type=float, default=0.4, help="outlier fraction (default 0.4)")
+    demo.add_argument("--views", type=int_range(3, 200), default=10, help="rendered views, 3..200 (default 10)")
+    demo.add_argument("--workspace", default=None, help="keep the images and workspace here (default: a temporary "
+                                                        "folder, removed at the end)")
+    demo.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
+    demo.add_argument("--points", type=int_range(8), default=500, help="two-view demo: number of matches (default "
+                                                                        "500)")
+    demo.add_argument("--noise", type=nonnegative_float, default=0.5, help="two-view demo: pixel noise sigma "
+                                                                            "(default 0.5)")
+    demo.add_argument("--outliers", type=float_range(0, 1, inclusive=(True, False)), default=0.4,
+                      help="two-view demo: outlier fraction in [0, 1) (default 0.4)")
     demo.set_defaults(func=_cmd_demo)
 
     def feature_options(p: argparse.ArgumentParser) -> None:
-        p.add_argument("--camera", default=None, help="known intrinsics file (COLMAP camera line, OpenCV YAML, K)")
+        p.add_argument("--camera", default=None, metavar="FILE",
+                       help="known intrinsics for every image: a COLMAP cameras.txt line, an OpenCV YAML/XML "
+                            "calibration, an Agisoft Metashape calibration XML, a Strecha .camera, a Middlebury "
+                            "_par.txt or a 3x3 K text file (a file with an image size is rescaled to the images)")
         p.add_argument("--camera-per-image", action="store_true", help="one camera per image instead of shared")
-        p.add_argument("--max-image-size", type=int, default=1600, help="longest side for feature detection")
-        p.add_argument("--max-features", type=int, default=8192, help="features per image")
+        p.add_argument("--max-image-size", type=nonnegative_int, default=1600, metavar="PX",
+                       help="longest image side for feature detection, in pixels (default 1600; 0: full size)")
+        p.add_argument("--max-features", type=positive_int, default=8192, metavar="N",
+                       help="features per image at most (default 8192)")
         p.add_argument("--features", choices=("sift", "harris", "liop"), default="sift",
-                       help="detector: SIFT, Harris corners with SIFT descriptors, or DoG keypoints with LIOP "
-                            "descriptors (intensity order: suits thermal images)")
+                       help="detector (default sift): SIFT, Harris corners with SIFT descriptors, or DoG keypoints "
+                            "with LIOP descriptors (intensity order: suits thermal images)")
         p.add_argument("--dsp", action="store_true",
                        help="domain-size pooled SIFT descriptors (slower; more matches across wide baselines)")
         from photogram.thermal.options import add_thermal_arguments
 
         add_thermal_arguments(p)
-        p.add_argument("--gps-accuracy", default=None, metavar="S|H,V|E,N,U",
+        p.add_argument("--gps-accuracy", type=_gps_accuracy, default=None, metavar="S|H,V|E,N,U",
                        help="GPS standard deviation in metres of the EXIF positions (pose priors): one value, "
                             "horizontal,vertical or east,north,up (default 2,2,4)")
+        p.add_argument("--overwrite", action="store_true",
+                       help="the workspace belongs to another image folder: empty it and start this project")
 
     def verbosity_options(p: argparse.ArgumentParser) -> None:
-        p.add_argument("--seed", type=int, default=0,
+        p.add_argument("--seed", type=nonnegative_int, default=0,
                        help="RANSAC seed (default 0): the same seed and input give byte-identical models")
         p.add_argument("--quiet", action="store_true", help="no progress bars or log")
         p.add_argument("--verbose", action="store_true", help="debug log (every image and pair)")
 
     def workers_option(p: argparse.ArgumentParser) -> None:
-        p.add_argument("--workers", type=int, default=0,
-                       help="feature extraction and matching processes (0: one per core)")
+        p.add_argument("--workers", type=nonnegative_int, default=0, metavar="N",
+                       help="feature extraction and matching processes (default 0: one per core)")
         p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="run extraction and matching on this Dask scheduler (tcp://host:8786; the workers "
                             "need photogram and the same paths)")
-        p.add_argument("--dask-local", type=int, default=None, metavar="N",
+        p.add_argument("--dask-local", type=positive_int, default=None, metavar="N",
                        help="run extraction and matching on a local Dask cluster of N worker processes")
 
     def match_options(p: argparse.ArgumentParser) -> None:
@@ -315,35 +362,55 @@ def build_parser() -> argparse.ArgumentParser:
                        help="pair pattern: exhaustive, sequential[:W], gps:K[:RADIUS_M] (K nearest by GPS), "
                             "retrieval:K (visual words), or a '+' union such as gps:8+retrieval:5 (default: "
                             "exhaustive for a folder, sequential for a video)")
-        p.add_argument("--window", type=int, default=10, help="sequential matching window")
-        p.add_argument("--ratio", type=float, default=0.8, help="Lowe's ratio test threshold (default 0.8)")
-        p.add_argument("--pairs-file", default=None, help="match only these image-name pairs (one pair per line)")
+        p.add_argument("--window", type=positive_int, default=10, metavar="W",
+                       help="with --pairs sequential: each image is matched with the next W (default 10)")
+        p.add_argument("--ratio", type=unit_interval_float(), default=0.8,
+                       help="Lowe's ratio test threshold in (0, 1] (default 0.8; 1: no ratio test)")
+        p.add_argument("--pairs-file", type=_existing_file, default=None, metavar="FILE",
+                       help="match only these image-name pairs (one pair per line)")
         p.add_argument("--guided-matching", action="store_true",
                        help="re-match unmatched keypoints inside the epipolar band of each verified pair")
 
-    rec = commands.add_parser("reconstruct", help="features, matching, verification and incremental mapping")
-    rec.add_argument("images", nargs="?",
-                     help="folder of images, or a video file (frames sampled into WORKSPACE/images)")
-    rec.add_argument("-o", "--output", required=True, help="workspace folder (created; re-runs resume)")
+    def intrinsics_options(p: argparse.ArgumentParser) -> None:
+        group = p.add_mutually_exclusive_group()
+        group.add_argument("--refine-intrinsics", action="store_true",
+                           help="refine focal length and distortion in bundle adjustment, also of a known camera "
+                                "(default: refined, unless --camera gave them)")
+        group.add_argument("--fix-intrinsics", action="store_true",
+                           help="keep the cameras' intrinsics fixed (default with --camera)")
+        p.add_argument("--refine-principal-point", action="store_true",
+                       help="refine the principal point too (needs a well-spread, converging set of views)")
+        p.add_argument("--max-reproj-error", type=positive_float, default=None, metavar="PX",
+                       help="observations reprojecting further are dropped after each adjustment (default: the "
+                            "mapper's 4 px, as COLMAP's; accurate features allow 1.5-2)")
+        p.add_argument("--no-gps-priors", action="store_true",
+                       help="map without the EXIF GPS priors (the model is still georegistered to them by a Sim3)")
+
+    rec = commands.add_parser(
+        "reconstruct", help="features, matching, verification and mapping (every stage, resumable)",
+        usage="photogram reconstruct IMAGES -o WORKSPACE [options]\n"
+              "       photogram reconstruct --given-matches DIR -o WORKSPACE [options]")
+    rec.add_argument("images", nargs="?", metavar="IMAGES",
+                     help="folder of images, or a video file (frames sampled into WORKSPACE/images); required "
+                          "unless --given-matches")
+    rec.add_argument("-o", "--output", required=True, metavar="WORKSPACE",
+                     help="workspace folder (created; re-runs resume)")
     video = rec.add_argument_group("video input (at most one rule; default --frame-motion 30)")
-    video.add_argument("--frame-motion", type=float, default=30.0,
-                       help="keep a frame when the median image motion since the last kept one exceeds this (px)")
-    video.add_argument("--frame-every", type=float, default=None, help="keep one frame every this many seconds")
-    video.add_argument("--frame-step", type=int, default=None, help="keep every n-th frame")
-    rec.add_argument("--given-matches", default=None, help="use the matching*.txt files of this folder (course format)")
+    rules = video.add_mutually_exclusive_group()
+    rules.add_argument("--frame-motion", type=positive_float, default=30.0, metavar="PX",
+                       help="keep a frame when the median image motion since the last kept one exceeds this "
+                            "(default 30 px)")
+    rules.add_argument("--frame-every", type=positive_float, default=None, metavar="S",
+                       help="keep one frame every S seconds")
+    rules.add_argument("--frame-step", type=positive_int, default=None, metavar="N", help="keep every N-th frame")
+    rec.add_argument("--given-matches", default=None, metavar="DIR",
+                     help="use the matching*.txt files of this folder (course format) instead of features")
     rec.add_argument("--report-stages", action="store_true",
                      help="with --given-matches: the classical pipeline and its per-step error table")
     feature_options(rec)
     match_options(rec)
     workers_option(rec)
-    rec.add_argument("--refine-intrinsics", action="store_true", help="refine a known camera in bundle adjustment")
-    rec.add_argument("--refine-principal-point", action="store_true",
-                     help="refine the principal point too (needs a well-spread, converging set of views)")
-    rec.add_argument("--max-reproj-error", type=float, default=None, metavar="PX",
-                     help="observations reprojecting further are dropped after each adjustment (default: the "
-                          "mapper's 4 px, as COLMAP's; accurate features allow 1.5-2)")
-    rec.add_argument("--no-gps-priors", action="store_true",
-                     help="map without the EXIF GPS priors (the model is still georegistered to them by a Sim3)")
+    intrinsics_options(rec)
     rec.add_argument("--no-report", action="store_true", help="do not write WORKSPACE/report.html at the end")
     rec.add_argument("--intrinsics", choices=("auto", "unknown", "exif"), default="auto",
                      help="unknown: projective reconstruction + auto-calibration + self-calibrating BA; exif: EXIF (or "
@@ -354,38 +421,63 @@ def build_parser() -> argparse.ArgumentParser:
     rec.set_defaults(func=_cmd_reconstruct)
 
     fe = commands.add_parser("features", help="stage 1: detect and describe features into a workspace")
-    fe.add_argument("images", help="folder of images")
-    fe.add_argument("-o", "--output", required=True, help="workspace folder")
+    fe.add_argument("images", metavar="IMAGES", help="folder of images")
+    fe.add_argument("-o", "--output", required=True, metavar="WORKSPACE", help="workspace folder (created)")
     feature_options(fe)
     workers_option(fe)
     verbosity_options(fe)
     fe.set_defaults(func=_cmd_features)
 
     ma = commands.add_parser("match", help="stage 2: match and verify image pairs of a workspace")
-    ma.add_argument("workspace")
+    ma.add_argument("workspace", metavar="WORKSPACE", help="a workspace made by `photogram features`")
     match_options(ma)
     workers_option(ma)
     verbosity_options(ma)
     ma.set_defaults(func=_cmd_match)
 
     mp = commands.add_parser("map", help="stage 3: incremental mapping of a workspace")
-    mp.add_argument("workspace")
-    mp.add_argument("--images", default=None, help="image folder for point colours (default: the features stage's)")
-    mp.add_argument("--fix-intrinsics", action="store_true", help="keep the cameras' intrinsics fixed")
-    mp.add_argument("--no-gps-priors", action="store_true", help="map without the EXIF GPS priors")
+    mp.add_argument("workspace", metavar="WORKSPACE", help="a workspace made by `photogram features` and `match`")
+    mp.add_argument("--images", default=None, metavar="DIR",
+                    help="image folder for point colours (default: the one the features stage read)")
+    intrinsics_options(mp)
     verbosity_options(mp)
     mp.set_defaults(func=_cmd_map)
 
     ev = commands.add_parser("evaluate", help="compare a model with ground-truth cameras")
-    ev.add_argument("workspace", help="workspace (or a model folder)")
+    ev.add_argument("workspace", metavar="WORKSPACE", help="workspace (or a model folder)")
     ev.add_argument("--gt", required=True,
                     help="strecha:DIR | middlebury:PAR | nerf:JSON | colmap:DIR | metashape:CAMERAS.xml")
-    ev.add_argument("--model", type=int, default=0, help="model index in the workspace (default 0)")
+    ev.add_argument("--model", type=nonnegative_int, default=0, help="model index in the workspace (default 0)")
     ev.add_argument("--json", action="store_true", help="print JSON")
     ev.set_defaults(func=_cmd_evaluate)
     for name in COMMAND_MODULES:
         importlib.import_module(f"photogram.commands.{name}").register(commands)
+    for action in commands._choices_actions:  # `photogram CMD --help` starts with what CMD does
+        sub = commands.choices[action.dest]
+        if sub.description is None:
+            sub.description = action.help[:1].upper() + action.help[1:] + "."
+        sub.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                         help="show the Python traceback of an error")
+    _plain_descriptions(parser)
     return parser
+
+
+def _plain_text(text: str) -> str:
+    """A docstring as terminal text: ``code`` and :role:`target` markup reduced to their words."""
+    import re
+
+    text = re.sub(r":[a-z]+:`~?([^`]+)`", r"\1", text)
+    return re.sub(r"``([^`]+)``", r"\1", text)
+
+
+def _plain_descriptions(parser: argparse.ArgumentParser) -> None:
+    """Command descriptions come from module docstrings (reStructuredText); --help shows them as text."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                if sub.description:
+                    sub.description = _plain_text(sub.description)
+                _plain_descriptions(sub)
 
 
 def _pair_spec(text: str) -> str:
@@ -398,22 +490,65 @@ def _pair_spec(text: str) -> str:
     return text
 
 
-def _gps_accuracy(args: argparse.Namespace):
+def _existing_file(text: str) -> str:
+    from pathlib import Path
+
+    if not Path(text).is_file():
+        raise argparse.ArgumentTypeError(f"{text}: {'not a file' if Path(text).exists() else 'no such file'}")
+    return text
+
+
+def _gps_accuracy(text: str):
     from photogram.geo import parse_gps_accuracy
 
-    return parse_gps_accuracy(getattr(args, "gps_accuracy", None))
+    try:
+        return parse_gps_accuracy(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+@contextlib.contextmanager
+def _interrupts(command: str):
+    """The first Ctrl-C stops the command (KeyboardInterrupt, caught in :func:`main`); a second one while
+    it winds down exits at once instead of printing errors of the threads being stopped. Every image's
+    features and every pair's matches are committed one transaction each, so either loses nothing."""
+    import os
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def again(signum, frame):
+        import multiprocessing
+
+        for child in multiprocessing.active_children():  # worker processes must not outlive the run
+            child.kill()
+        os.write(2, f"\nphotogram {command}: stopped; the work committed so far is kept\n".encode())
+        os._exit(130)
+
+    def first(signum, frame):
+        signal.signal(signal.SIGINT, again)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, first)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def main(argv: list[str] | None = None) -> int:
-    import contextlib
-
     args = build_parser().parse_args(argv)
+    debug = getattr(args, "debug", False)
     try:
         from photogram.executor import executor_from_options, use_executor
 
-        executor = executor_from_options(getattr(args, "scheduler", None), getattr(args, "dask_local", None))
-        with executor or contextlib.nullcontext(), use_executor(executor):
-            return int(args.func(args))
+        with _interrupts(args.command):
+            executor = executor_from_options(getattr(args, "scheduler", None), getattr(args, "dask_local", None))
+            with executor or contextlib.nullcontext(), use_executor(executor):
+                return int(args.func(args))
     except KeyboardInterrupt:
         # every image's features and every pair's matches are committed one transaction each: a re-run
         # with the same options resumes where this one stopped
@@ -421,8 +556,16 @@ def main(argv: list[str] | None = None) -> int:
               "again to resume", file=sys.stderr)
         return 130
     except (ValueError, RuntimeError, OSError, KeyError) as err:
+        if debug:
+            traceback.print_exc()
         print(f"photogram {args.command}: error: {err}", file=sys.stderr)
         return 1
+    except Exception as err:  # a bug: one line, and the traceback on request
+        if debug:
+            traceback.print_exc()
+        print(f"photogram {args.command}: internal error: {type(err).__name__}: {err} (run again with --debug for "
+              "the traceback, and please report it)", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -26,6 +26,7 @@ import itertools
 import logging
 import multiprocessing
 import os
+import signal
 import threading
 import uuid
 from collections import deque
@@ -94,9 +95,26 @@ class LocalExecutor(Executor):
         pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"), initializer=initializer,
                                    initargs=initargs)
         try:
-            yield from pool.map(fn, items, *more, chunksize=max(1, chunksize))
+            with _workers_ignore_ctrl_c():  # the workers are started by the submissions in map()
+                results = pool.map(fn, items, *more, chunksize=max(1, chunksize))
+            yield from results
         finally:
             pool.shutdown(cancel_futures=True)
+
+
+@contextlib.contextmanager
+def _workers_ignore_ctrl_c() -> Iterator[None]:
+    """Processes started inside the block ignore SIGINT (an ignored signal stays ignored across exec, and
+    Python then installs no KeyboardInterrupt handler). Ctrl-C in a terminal signals the whole process
+    group; only the parent should react, by shutting the pool down, not every worker with a traceback."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def resolve_executor(executor: Executor | None, num_workers: int, num_items: int, min_parallel: int = 1) -> Executor:

@@ -253,9 +253,67 @@ def _thermal_feature_config(paths: list[Path], config: FeatureConfig) -> Feature
     return config
 
 
+def _file_sizes(paths: list[Path]) -> dict[str, int]:
+    sizes = {}
+    for path in paths:
+        try:
+            sizes[path.name] = path.stat().st_size
+        except OSError:
+            sizes[path.name] = -1  # unreadable now: the reader names it
+    return sizes
+
+
+def reconcile_image_source(workspace: Workspace, image_dir: str | Path, paths: list[Path],
+                           overwrite: bool = False) -> list[str]:
+    """Make sure the workspace belongs to these images before any work is done on them.
+
+    A workspace records its image folder and images (:meth:`Workspace.image_source`). Another folder is
+    refused (``ValueError`` naming both) unless ``overwrite``, which empties the workspace first; a folder
+    that holds at least half of the recorded images (same names, same sizes in bytes) and no recorded name
+    with another size is the same project moved, accepted, and the new folder recorded. Images that left
+    the folder leave the database (features, matches, priors), so they leave the model too.
+
+    Returns:
+        the names of the images removed from the workspace.
+    """
+    folder = Path(image_dir).resolve()
+    db = workspace.db
+    recorded = workspace.image_source()
+    if recorded is None and db.num_images():  # a workspace from before the record: the features stage's folder
+        info = (workspace.stage_record("features") or {}).get("info") or {}
+        recorded = {"image_dir": info.get("image_dir") or str(folder),
+                    "images": {r.name: None for r in db.images().values()}}
+    sizes = _file_sizes(paths)
+    if recorded is not None and recorded["image_dir"] != str(folder):
+        old = recorded["images"]
+        shared = [name for name in old if name in sizes]
+        same_images = 2 * len(shared) >= len(old) > 0 and all(old[n] is None or old[n] == sizes[n] for n in shared)
+        if overwrite:
+            logger.warning("%s: --overwrite: the project of %s is replaced by %s", workspace.root,
+                           recorded["image_dir"], folder)
+            workspace.reset()
+        elif same_images:
+            logger.info("%s: the project's images moved from %s to %s (%d of %d found, same sizes)", workspace.root,
+                        recorded["image_dir"], folder, len(shared), len(old))
+        else:
+            raise ValueError(f"{workspace.root} is the workspace of {recorded['image_dir']} ({len(old)} images); "
+                             f"{folder} is another folder ({len(sizes) - len(shared)} of its {len(sizes)} images "
+                             "are not in this workspace). Give another -o folder, or --overwrite to replace the "
+                             "old project")
+    removed = sorted(name for name in {r.name for r in db.images().values()} if name not in sizes)
+    if removed:
+        by_name = {r.name: i for i, r in db.images().items()}
+        db.delete_images([by_name[name] for name in removed])
+        shown = ", ".join(removed[:5]) + (f" and {len(removed) - 5} more" if len(removed) > 5 else "")
+        logger.warning("%s: %d image(s) no longer in %s leave the workspace and its models: %s", workspace.root,
+                       len(removed), folder, shown)
+    workspace.record_image_source(folder, sizes)
+    return removed
+
+
 def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureConfig | None = None,
                  executor: Executor | None = None,
-                 gps_accuracy: tuple[float, float, float] | None = None) -> StageReport:
+                 gps_accuracy: tuple[float, float, float] | None = None, overwrite: bool = False) -> StageReport:
     """Detect and describe features of every image of ``image_dir`` into the workspace database.
 
     Images are read and described by ``executor`` (default: ``config.num_workers`` local processes, 0:
@@ -264,7 +322,8 @@ def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureCon
     image that has one becomes its pose prior (:func:`photogram.geo.store_gps_priors`, covariance from
     ``gps_accuracy`` (σ east, north, up in metres), default :data:`photogram.geo.DEFAULT_GPS_ACCURACY`).
     A changed config recomputes the features and drops the matches (see :func:`_begin_stage`).
-    Unreadable images are skipped with a warning naming the file and the reason.
+    Unreadable images are skipped with a warning naming the file and the reason. The workspace must
+    belong to ``image_dir`` (:func:`reconcile_image_source`; ``overwrite`` replaces another project).
     """
     config = config or FeatureConfig()
     if config.detector not in ("sift", "harris", "liop"):
@@ -272,6 +331,7 @@ def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureCon
     start = time.perf_counter()
     report = StageReport()
     paths = list_images(image_dir)  # raises on a folder without images
+    reconcile_image_source(workspace, image_dir, paths, overwrite)
     if config.thermal is not None:
         config = _thermal_feature_config(paths, config)
     digest = stage_hash(config)
@@ -343,6 +403,7 @@ def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureCon
                 report.skipped, len(report.failed), report.seconds)
     workspace.mark_done("features", digest, {"images": report.processed + report.skipped,
                                              "image_dir": str(Path(image_dir).resolve()),
+                                             "camera_file": config.camera_file,
                                              "seconds": report.seconds, "peak_rss_mb": peak_rss_mb()})
     return report
 
@@ -489,6 +550,51 @@ def run_matching(workspace: Workspace, config: MatchConfig | None = None,
     return report
 
 
+def require_stages(workspace: Workspace, stage: str) -> None:
+    """Refuse to run ``stage`` ("matching" or "mapping") on a workspace whose earlier stages never ran,
+    with the command that runs them (rather than a misleading result such as "no overlap")."""
+    def done(name: str) -> bool:
+        return bool((workspace.stage_record(name) or {}).get("done"))
+
+    if not done("features") or not workspace.db.num_images():
+        raise ValueError(f"{workspace.root}: no features yet; run `photogram features IMAGES -o {workspace.root}` "
+                         "first (or `photogram reconstruct IMAGES -o ...` for every stage)")
+    if stage == "mapping" and not (done("matching") or done("given_matches")):
+        raise ValueError(f"{workspace.root}: the images are not matched yet; run `photogram match "
+                         f"{workspace.root}` first")
+
+
+# reports that describe a model: they go when the models change (re-run the command to make them again)
+MODEL_DEPENDENT_REPORTS = ("evaluation.json", "thermal.json")
+
+
+def _models_digest(workspace: Workspace) -> str:
+    """A hash of the bytes of every model file under ``sparse/`` (the models a later stage describes)."""
+    import hashlib
+
+    digest = hashlib.sha256()
+    for k in workspace.model_indices():
+        folder = workspace.sparse_dir(k, create=False)
+        for name in ("cameras.bin", "images.bin", "points3D.bin"):
+            try:
+                digest.update(f"{k}/{name}".encode() + (folder / name).read_bytes())
+            except OSError:
+                digest.update(f"{k}/{name}: missing".encode())
+    return digest.hexdigest()
+
+
+def _drop_model_dependent_reports(workspace: Workspace) -> None:
+    dropped = []
+    for name in MODEL_DEPENDENT_REPORTS:
+        path = workspace.reports_dir / name
+        if path.exists():
+            path.unlink()
+            dropped.append(name)
+    if dropped:
+        logger.info("%s: the models changed; dropped reports/%s, which described the old ones (run `photogram "
+                    "evaluate` again for a new evaluation)", workspace.root, ", reports/".join(dropped))
+
+
 def run_mapping(workspace: Workspace, options: MapperOptions | None = None, write_models: bool = True,
                 image_dir: str | Path | None = None, mapper=None,
                 gps_priors: bool = True) -> tuple[list[Reconstruction], MappingReport]:
@@ -505,6 +611,7 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
     if image_dir is None:  # the folder the features stage read, when it recorded one
         record = workspace.stage_record("features") or {}
         image_dir = (record.get("info") or {}).get("image_dir")
+    models_before = _models_digest(workspace) if write_models else None
     db = workspace.db
     cameras = db.cameras()
     images = {image_id: Image(image_id, record.name, record.camera_id, None,
@@ -549,6 +656,8 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
         for stale in workspace.model_indices():  # models of an earlier run beyond this run's count
             if stale >= len(models):
                 shutil.rmtree(workspace.sparse_dir(stale, create=False), ignore_errors=True)
+        if _models_digest(workspace) != models_before:
+            _drop_model_dependent_reports(workspace)
         infos = {name: (workspace.stage_record(name) or {}).get("info") or {} for name in ("features", "matching")}
         stage_seconds = {name: info.get("seconds") for name, info in infos.items()}
         stage_seconds["mapping"] = time.perf_counter() - start

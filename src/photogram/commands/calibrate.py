@@ -21,6 +21,8 @@ import sys
 import warnings
 from pathlib import Path
 
+from photogram.commands._common import float_range, int_range, positive_float
+
 __all__ = ["register"]
 
 
@@ -35,18 +37,19 @@ def register(commands) -> None:
     p.add_argument("-o", "--output", required=True,
                    help="output file (.yaml; a .txt COLMAP line, a _report.json and pictures are written beside it)")
     p.add_argument("--pattern", default="9x6", help="points per row x rows, e.g. 9x6 inner corners (default 9x6)")
-    p.add_argument("--square", type=float, default=1.0,
-                   help="distance between neighbouring corners, in the unit of the results (e.g. 0.025 m)")
+    p.add_argument("--square", type=positive_float, default=1.0,
+                   help="distance between neighbouring corners, in the unit of the results (e.g. 0.025 m; "
+                        "default 1)")
     p.add_argument("--board", choices=("chessboard", "circles", "acircles"), default="chessboard",
-                   help="target: chessboard corners, symmetric or asymmetric circle grid")
+                   help="target: chessboard corners, symmetric or asymmetric circle grid (default chessboard)")
     p.add_argument("--model", choices=tuple(DISTORTION_MODELS), default="k1-k2-p1-p2-k3",
                    help="lens distortion model (default k1-k2-p1-p2-k3)")
     p.add_argument("--fix-aspect-ratio", action="store_true", help="keep fx = fy")
     p.add_argument("--fix-principal-point", action="store_true", help="keep the principal point at the image centre")
     p.add_argument("--no-reject", action="store_true", help="keep every view (no bad-view rejection)")
-    p.add_argument("--reject-factor", type=float, default=3.0,
-                   help="reject a view whose RMS error exceeds this times the median (and 1 px)")
-    p.add_argument("--min-views", type=int, default=3, help="fewer views with a board is an error (default 3)")
+    p.add_argument("--reject-factor", type=float_range(1, None, inclusive=False), default=3.0,
+                   help="reject a view whose RMS error exceeds this times the median (and 1 px); default 3")
+    p.add_argument("--min-views", type=int_range(2), default=3, help="fewer views with a board is an error (default 3)")
     p.add_argument("--no-plots", action="store_true", help="do not write the pictures")
     stereo = p.add_argument_group("stereo")
     stereo.add_argument("--stereo", nargs=2, metavar=("LEFT", "RIGHT"), help="calibrate a stereo pair")
@@ -55,7 +58,8 @@ def register(commands) -> None:
     stereo.add_argument("--same-focal-length", action="store_true", help="one focal length for both cameras")
     stereo.add_argument("--fix-intrinsics", action="store_true",
                         help="keep each camera's own calibration, estimate only R, T")
-    stereo.add_argument("--alpha", type=float, default=0.0, help="rectification: 0 valid pixels only .. 1 all pixels")
+    stereo.add_argument("--alpha", type=float_range(0, 1), default=0.0,
+                        help="rectification: 0 valid pixels only .. 1 all pixels (default 0)")
     he = p.add_argument_group("hand-eye")
     he.add_argument("--hand-eye", action="store_true", help="hand-eye calibration (camera on a robot arm)")
     he.add_argument("--poses", default=None,

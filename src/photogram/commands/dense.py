@@ -12,19 +12,22 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from photogram.commands._common import float_range, int_range, nonnegative_int, positive_int
+
 __all__ = ["add_dense_options", "dense_config", "register"]
 
 
 def add_dense_options(p: argparse.ArgumentParser) -> None:
     """The options of the dense stage (shared with ``reconstruct --dense``)."""
     g = p.add_argument_group("dense")
-    g.add_argument("--dense-size", type=int, default=1600, help="longest side of the depth maps (default 1600)")
-    g.add_argument("--dense-neighbours", type=int, default=5, help="source views per depth map (default 5)")
-    g.add_argument("--dense-window", type=int, default=3, help="NCC window half size (default 3: 7x7)")
-    g.add_argument("--min-consistent", type=int, default=2,
+    g.add_argument("--dense-size", type=int_range(16), default=1600,
+                   help="longest side of the depth maps (default 1600)")
+    g.add_argument("--dense-neighbours", type=positive_int, default=5, help="source views per depth map (default 5)")
+    g.add_argument("--dense-window", type=positive_int, default=3, help="NCC window half size (default 3: 7x7)")
+    g.add_argument("--min-consistent", type=positive_int, default=2,
                    help="source views that must agree with a fused pixel (default 2)")
     g.add_argument("--mesh-method", choices=("auto", "poisson", "sdf"), default="auto",
-                   help="auto: screened Poisson when Open3D is installed (photogram[mesh]), else sdf")
+                   help="auto (default): screened Poisson when Open3D is installed (photogram[mesh]), else sdf")
     g.add_argument("--no-mesh", action="store_true", help="stop after the fused points")
 
 
@@ -48,10 +51,10 @@ def register(commands) -> None:
     """Add the ``dense`` and ``mesh`` sub-commands to the ``argparse`` sub-parsers ``commands``."""
     p = commands.add_parser("dense", help="depth maps, fused dense points and a mesh of a reconstructed workspace",
                             description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("workspace")
-    p.add_argument("--model", type=int, default=0, help="model index (default 0)")
+    p.add_argument("workspace", metavar="WORKSPACE", help="a workspace with a sparse model")
+    p.add_argument("--model", type=nonnegative_int, default=0, help="model index (default 0)")
     p.add_argument("--images", default=None, help="the image folder (default: the one the features stage recorded)")
-    p.add_argument("--workers", type=int, default=0, help="depth-map processes (0: one per core)")
+    p.add_argument("--workers", type=nonnegative_int, default=0, help="depth-map processes (default 0: one per core)")
     add_dense_options(p)
     p.add_argument("--quiet", action="store_true", help="no progress bars or log")
     p.add_argument("--verbose", action="store_true", help="debug log")
@@ -62,9 +65,10 @@ def register(commands) -> None:
     m.add_argument("-o", "--output", default=None,
                    help="mesh file, .ply or .obj (default: meshed.ply beside the input)")
     m.add_argument("--method", choices=("auto", "poisson", "sdf"), default="auto",
-                   help="auto: screened Poisson when Open3D is installed (photogram[mesh]), else sdf")
-    m.add_argument("--depth", type=int, default=9, help="Poisson octree depth (default 9)")
-    m.add_argument("--trim", type=float, default=0.05, help="Poisson: drop this lowest density quantile (default 0.05)")
+                   help="auto (default): screened Poisson when Open3D is installed (photogram[mesh]), else sdf")
+    m.add_argument("--depth", type=int_range(1, 16), default=9, help="Poisson octree depth (default 9)")
+    m.add_argument("--trim", type=float_range(0, 1, inclusive=(True, False)), default=0.05,
+                   help="Poisson: drop this lowest density quantile (default 0.05)")
     m.add_argument("--obj", action="store_true", help="also write the OBJ beside the PLY")
     m.set_defaults(func=_cmd_mesh)
 

@@ -14,6 +14,8 @@ import argparse
 import json
 from pathlib import Path
 
+from photogram.commands._common import nonnegative_int
+
 
 def _cmd_georegister(args: argparse.Namespace) -> int:
     import numpy as np
@@ -39,7 +41,7 @@ def _cmd_georegister(args: argparse.Namespace) -> int:
     if args.gps:
         from photogram.geo import read_position_priors
 
-        with Workspace(root) as ws:
+        with Workspace(root, readonly=True) as ws:
             priors = read_position_priors(ws.db)
         if priors is None:
             raise ValueError(f"{root}: no image has a GPS prior (EXIF GPS) in the database")
@@ -83,6 +85,6 @@ def register(commands) -> None:
     p.add_argument("workspace", help="workspace folder")
     p.add_argument("--gps", action="store_true", help="onto the images' GPS priors (EXIF), robustly")
     p.add_argument("--gcp", default=None, help="ground control file: ODM gcp_list.txt or Metashape markers XML")
-    p.add_argument("--model", type=int, default=0, help="model index (default 0)")
+    p.add_argument("--model", type=nonnegative_int, default=0, help="model index (default 0)")
     p.add_argument("-o", "--output", default=None, help="write the model here instead of in place")
     p.set_defaults(func=_cmd_georegister)

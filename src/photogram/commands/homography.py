@@ -16,6 +16,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from photogram.commands._common import int_range, nonnegative_int, positive_float, positive_int
+
 __all__ = ["homography_report", "register"]
 
 
@@ -27,13 +29,15 @@ def register(commands) -> None:
     p.add_argument("image_b", help="second image (... to these)")
     p.add_argument("--camera", default=None, help="intrinsics of A (and of B without --camera-b): decompose H")
     p.add_argument("--camera-b", default=None, help="intrinsics of B when it differs from A's")
-    p.add_argument("--max-error", type=float, default=2.0, help="inlier threshold, pixels (default 2)")
-    p.add_argument("--min-inliers", type=int, default=15, help="fewer inliers than this is an error (default 15)")
+    p.add_argument("--max-error", type=positive_float, default=2.0, help="inlier threshold, pixels (default 2)")
+    p.add_argument("--min-inliers", type=int_range(4), default=15,
+                   help="fewer inliers than this is an error (default 15)")
     p.add_argument("--affine", action="store_true",
                    help="affine-simulated SIFT on image A (ASIFT-style; strong viewpoint changes, slower)")
-    p.add_argument("--max-image-size", type=int, default=1600, help="longest side for feature detection")
-    p.add_argument("--max-features", type=int, default=8192, help="features per image")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--max-image-size", type=nonnegative_int, default=1600,
+                   help="longest image side for feature detection, in pixels (default 1600; 0: full size)")
+    p.add_argument("--max-features", type=positive_int, default=8192, help="features per image at most (default 8192)")
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_cmd_homography)
 

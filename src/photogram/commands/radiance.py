@@ -16,6 +16,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from photogram.commands._common import int_range, nonnegative_int, positive_float, positive_int
+
 __all__ = ["register"]
 
 
@@ -23,53 +25,65 @@ def register(commands) -> None:
     """Add ``radiance train`` and ``radiance render`` to the ``argparse`` sub-parsers ``commands``."""
     p = commands.add_parser("radiance", help="radiance field (NeRF): train on posed views, render novel views",
                             description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = p.add_subparsers(dest="radiance_command", required=True)
+    sub = p.add_subparsers(dest="radiance_command", required=True, metavar="{train,render}",
+                           help="train: fit a field; render: novel views from a checkpoint")
 
-    t = sub.add_parser("train", help="train a radiance field on a workspace model or a transforms.json")
+    t = sub.add_parser("train", help="train a radiance field on a workspace model or a transforms.json",
+                       description="Train a radiance field on a workspace model or a transforms.json; the "
+                                   "checkpoint is written atomically and a re-run resumes from it.")
     t.add_argument("source", help="a workspace folder (its model with the most images) or a transforms.json")
     t.add_argument("-o", "--output", default=None,
                    help="checkpoint file (default WORKSPACE/radiance/checkpoint.pt, or radiance.pt beside the json)")
     t.add_argument("--frames", default=None, help="training frames: r_0,r_1 or r_0..r_19 (default: all)")
     t.add_argument("--eval-frames", default=None, help="held-out frames for PSNR/SSIM and the curve")
-    t.add_argument("--max-size", type=int, default=400, help="longest image side for training (default 400)")
+    t.add_argument("--max-size", type=int_range(8), default=400, help="longest image side for training (default 400)")
     t.add_argument("--model", choices=("grid", "mlp"), default="grid", help="grid (fast, default) or mlp (NeRF)")
-    t.add_argument("--time-budget", type=float, default=None, metavar="S", help="training seconds (default: by steps)")
-    t.add_argument("--steps", type=int, default=20000, help="maximum steps (default 20000)")
-    t.add_argument("--batch-rays", type=int, default=4096)
+    t.add_argument("--time-budget", type=positive_float, default=None, metavar="S",
+                   help="training seconds (default: by steps)")
+    t.add_argument("--steps", type=positive_int, default=20000, help="maximum steps (default 20000)")
+    t.add_argument("--batch-rays", type=positive_int, default=4096, metavar="N",
+                   help="rays per training step (default 4096)")
     t.add_argument("--resolution", default="64,128", metavar="COARSE,FINE",
                    help="grid vertices along the longest box axis, coarse then fine (default 64,128)")
-    t.add_argument("--lr", type=float, default=None, help="initial learning rate (grid 0.1, mlp 5e-4)")
+    t.add_argument("--lr", type=positive_float, default=None, help="initial learning rate (grid 0.1, mlp 5e-4)")
     t.add_argument("--background", choices=("white", "black", "random"), default="random",
                    help="training background behind images with alpha (default random)")
-    t.add_argument("--render-background", choices=("white", "black"), default="white")
-    t.add_argument("--threads", type=int, default=2, help="torch threads (default 2)")
-    t.add_argument("--eval-every", type=float, default=None, metavar="S",
+    t.add_argument("--render-background", choices=("white", "black"), default="white",
+                   help="background of the evaluation renders behind images with alpha (default white)")
+    t.add_argument("--threads", type=positive_int, default=2, help="torch threads (default 2)")
+    t.add_argument("--eval-every", type=positive_float, default=None, metavar="S",
                    help="evaluate the held-out frames every S training seconds (the PSNR curve)")
     t.add_argument("--images", default=None, help="workspace mode: the image folder (default: the one recorded)")
-    t.add_argument("--model-index", type=int, default=None, help="workspace mode: model k (default: the largest)")
+    t.add_argument("--model-index", type=nonnegative_int, default=None,
+                   help="workspace mode: model k (default: the largest)")
     t.add_argument("--temperature", default=None, metavar="DIR",
                    help="per-pixel temperature images (same stems as the images) for a temperature channel")
     t.add_argument("--refine-poses", action="store_true",
                    help="optimise a rigid correction of every training camera with the field (estimated poses)")
-    t.add_argument("--eval-pose-steps", type=int, default=0, metavar="N",
-                   help="fit the held-out cameras to their images for N steps before scoring them (0: off)")
+    t.add_argument("--eval-pose-steps", type=nonnegative_int, default=0, metavar="N",
+                   help="fit the held-out cameras to their images for N steps before scoring them (default 0: "
+                        "off)")
     t.add_argument("--fresh", action="store_true", help="start over even when the checkpoint exists")
-    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--seed", type=nonnegative_int, default=0,
+                   help="seed of the ray sampling and the initial field (default 0)")
     t.add_argument("--quiet", action="store_true", help="no progress bar")
     t.set_defaults(func=_cmd_train)
 
-    r = sub.add_parser("render", help="render frames or an orbit from a checkpoint")
+    r = sub.add_parser("render", help="render frames or an orbit from a checkpoint",
+                       description="Render frames (PNG, depth maps, PSNR/SSIM against the images) or an orbit "
+                                   "video from a trained checkpoint.")
     r.add_argument("checkpoint", help="a checkpoint written by 'photogram radiance train'")
     src = r.add_mutually_exclusive_group(required=True)
     src.add_argument("--transforms", default=None, help="cameras of a transforms.json")
     src.add_argument("--workspace", default=None, help="cameras of a workspace model (the one trained on)")
     r.add_argument("--frames", default=None, help="frames to render: r_20,r_21 or r_20..r_24 (default: all)")
     r.add_argument("-o", "--output", required=True, help="output folder")
-    r.add_argument("--max-size", type=int, default=None, help="longest side (default: the training size)")
-    r.add_argument("--orbit", type=int, default=0, metavar="N", help="also render an N-frame orbit")
+    r.add_argument("--max-size", type=int_range(8), default=None, help="longest side (default: the training size)")
+    r.add_argument("--orbit", type=nonnegative_int, default=0, metavar="N",
+                   help="also render an N-frame orbit (default 0: none)")
     r.add_argument("--video", choices=("gif", "mp4"), default="gif", help="orbit format (default gif)")
     r.add_argument("--no-depth", action="store_true", help="no depth maps")
-    r.add_argument("--threads", type=int, default=2)
+    r.add_argument("--threads", type=positive_int, default=2, help="torch threads (default 2)")
     r.set_defaults(func=_cmd_render)
 
 

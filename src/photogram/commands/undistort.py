@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from photogram.commands._common import float_range, nonnegative_int
+
 __all__ = ["register"]
 
 
@@ -23,11 +25,13 @@ def register(commands) -> None:
     p.add_argument("-o", "--output", required=True, help="output folder (images/ and sparse/ or cameras.txt)")
     p.add_argument("--camera", default=None, help="the images' camera file (needed for images, not for a workspace)")
     p.add_argument("--images", default=None, help="workspace mode: the image folder (default: the one recorded)")
-    p.add_argument("--model", type=int, default=0, help="workspace mode: model index (default 0)")
-    p.add_argument("--alpha", type=float, default=0.0,
+    p.add_argument("--model", type=nonnegative_int, default=0, help="workspace mode: model index (default 0)")
+    p.add_argument("--alpha", type=float_range(0, 1), default=0.0,
                    help="0: only valid pixels (crop) .. 1: every source pixel (blank corners); default 0")
-    p.add_argument("--max-scale", type=float, default=2.0, help="cap on the undistorted size per axis (default 2)")
-    p.add_argument("--interpolation", choices=("nearest", "linear", "cubic", "lanczos"), default="linear")
+    p.add_argument("--max-scale", type=float_range(1, None), default=2.0,
+                   help="cap on the undistorted size per axis (default 2)")
+    p.add_argument("--interpolation", choices=("nearest", "linear", "cubic", "lanczos"), default="linear",
+                   help="resampling of the undistorted images (default linear)")
     p.set_defaults(func=_cmd_undistort)
 
 

@@ -18,16 +18,44 @@ import numpy as np
 PAIR_KINDS = ("exhaustive", "sequential", "file", "gps", "retrieval")
 
 
+# kind -> (the most arguments it takes, the least, the spelling for messages)
+_PAIR_ARGUMENTS = {"exhaustive": (0, 0, "exhaustive"), "file": (0, 0, "file"),
+                   "sequential": (1, 0, "sequential[:W]"), "gps": (2, 1, "gps:K[:R]"),
+                   "retrieval": (1, 1, "retrieval:K")}
+
+
 def parse_pair_spec(spec: str) -> list[tuple[str, list[str]]]:
-    """``"gps:10+retrieval:5"`` -> [("gps", ["10"]), ("retrieval", ["5"])]; unknown kinds are an error."""
+    """``"gps:10+retrieval:5"`` -> [("gps", ["10"]), ("retrieval", ["5"])].
+
+    Every part is checked here, before any work: unknown kinds, a wrong number of arguments, and
+    arguments that are not positive (W, K: integers >= 1; R: metres > 0) are errors naming the part.
+    """
     parts = []
     for part in str(spec).split("+"):
         kind, *args = part.strip().split(":")
         if kind not in PAIR_KINDS:
             raise ValueError(f"unknown pair pattern {part!r} in {spec!r}; use exhaustive, sequential[:W], file, "
                              "gps:K[:R] or retrieval:K, joined with '+'")
+        most, least, spelling = _PAIR_ARGUMENTS[kind]
+        if not least <= len(args) <= most:
+            raise ValueError(f"pair pattern {part!r}: expected {spelling}")
+        for k, text in enumerate(args):
+            if kind == "gps" and k == 1:
+                _positive_float(text, f"pair pattern {part!r}: R (metres)")
+            else:
+                _positive_int(text, f"pair pattern {part!r}: {'W' if kind == 'sequential' else 'K'}")
         parts.append((kind, args))
     return parts
+
+
+def _positive_float(text: str, what: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (np.isfinite(value) and value > 0):
+        raise ValueError(f"{what}: expected a positive number, got {text!r}")
+    return value
 
 
 def _positive_int(text: str, what: str) -> int:
@@ -92,7 +120,7 @@ def select_pairs(images: dict[int, str], kind: str, args: list[str], db) -> set[
         if not args or len(args) > 2:
             raise ValueError("pairs 'gps' needs K nearest neighbours: gps:K or gps:K:RADIUS_M")
         k = _positive_int(args[0], "gps:K")
-        radius = float(args[1]) if len(args) == 2 else None
+        radius = _positive_float(args[1], "gps:K:R") if len(args) == 2 else None
         from photogram.geo import read_position_priors
 
         priors = read_position_priors(db) if db is not None else None

@@ -53,6 +53,7 @@ from __future__ import annotations
 
 import contextlib
 import enum
+import logging
 import os
 import sqlite3
 from collections.abc import Iterator
@@ -576,11 +577,33 @@ class ColmapDatabase:
             raise ValueError(f"{self.path}: not a COLMAP database or a corrupt one ({what}): {exc}") from exc
 
     def close(self) -> None:
-        """Close the connection (uncommitted work is rolled back). Closing twice is harmless."""
+        """Close the connection (uncommitted work is rolled back). Closing twice is harmless.
+
+        A writable connection first checkpoints the write-ahead log into the main file, so that
+        ``database.db`` alone is the whole database once photogram has closed it (copied, sent, opened
+        by COLMAP). SQLite does that by itself only when the last connection closes, and not when that
+        last one is read-only, which left every row in ``database.db-wal``.
+        """
         if self._conn is not None:
+            if not self.readonly:
+                self._checkpoint()
             self._conn.close()
             self._conn = None
             self._depth = 0
+
+    def _checkpoint(self) -> None:
+        """Copy the write-ahead log into the database file and truncate the log (best effort: a reader in
+        another process that holds an old snapshot leaves the rest for the next checkpoint)."""
+        conn = self._connection()
+        try:
+            if conn.in_transaction:
+                conn.rollback()  # uncommitted work is dropped on close in any case
+            conn.execute("PRAGMA busy_timeout = 2000")  # never hang on a reader of another process
+            busy, _, _ = conn.execute("PRAGMA wal_checkpoint(TRUNCATE)").fetchone()
+            if busy:
+                conn.execute("PRAGMA wal_checkpoint(PASSIVE)")
+        except sqlite3.Error as exc:  # the log is still valid; SQLite replays it on the next open
+            logging.getLogger(__name__).debug("%s: WAL checkpoint skipped: %s", self.path, exc)
 
     def __enter__(self) -> ColmapDatabase:
         return self
@@ -687,6 +710,15 @@ class ColmapDatabase:
         with self.transaction():
             for table in tables:
                 self._execute(f"DELETE FROM {table}")
+
+    def clear_all(self) -> None:
+        """Delete every row of every table and restart the ids at 1 (an empty database, schema kept)."""
+        self._check_writable()
+        with self.transaction():
+            for table in reversed(_TABLE_NAMES):  # referring rows before the rows they refer to
+                self._execute(f"DELETE FROM {table}")
+            if self._scalar("SELECT 1 FROM sqlite_master WHERE name='sqlite_sequence'") is not None:
+                self._execute("DELETE FROM sqlite_sequence")
 
     # ------------------------------------------------------------------ cameras and rigs
 
@@ -827,6 +859,34 @@ class ColmapDatabase:
             if frame:
                 self._add_frame(new_id, int(camera_id))
         return new_id
+
+    def delete_images(self, image_ids) -> None:
+        """Delete images and everything that refers to them, in one transaction: keypoints, descriptors,
+        the matches and two-view geometries of every pair with one of them, pose priors, and their frames.
+        Cameras stay (COLMAP keeps unused cameras too). Unknown ids are ignored.
+        """
+        self._check_writable()
+        ids = sorted({_check_image_id(i) for i in image_ids})
+        if not ids:
+            return
+        marks = ",".join("?" * len(ids))
+        camera = int(SensorType.CAMERA)
+        with self.transaction():
+            for table in ("matches", "two_view_geometries"):
+                self._execute(f"DELETE FROM {table} WHERE pair_id / {MAX_NUM_IMAGES} IN ({marks}) "
+                              f"OR pair_id % {MAX_NUM_IMAGES} IN ({marks})", (*ids, *ids),
+                              what=f"deleting the pairs of images {ids}")
+            self._execute(f"DELETE FROM pose_priors WHERE corr_sensor_type=? AND corr_data_id IN ({marks})",
+                          (camera, *ids), what=f"deleting the pose priors of images {ids}")
+            frames = [r[0] for r in self._execute(
+                f"SELECT frame_id FROM frame_data WHERE sensor_type=? AND data_id IN ({marks})", (camera, *ids))]
+            self._execute(f"DELETE FROM frame_data WHERE sensor_type=? AND data_id IN ({marks})", (camera, *ids))
+            for frame_id in frames:  # a frame left without data (a one-camera rig) goes too
+                if self._scalar("SELECT 1 FROM frame_data WHERE frame_id=?", (frame_id,)) is None:
+                    self._execute("DELETE FROM frames WHERE frame_id=?", (frame_id,))
+            for table in ("keypoints", "descriptors", "images"):
+                self._execute(f"DELETE FROM {table} WHERE image_id IN ({marks})", ids,
+                              what=f"deleting images {ids}")
 
     def _add_frame(self, image_id: int, camera_id: int) -> int:
         rig = self._ensure_rig(camera_id)

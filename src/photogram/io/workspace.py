@@ -8,6 +8,8 @@ Layout::
       logs/           run logs
       reports/        HTML reports and plots
       stages.json     stage records: per stage, the config hash it last completed with
+      project.json    the image folder and the images (name -> bytes) the workspace belongs to
+      .lock           held (POSIX record lock) by the one photogram process that works on it; its PID inside
 
 A stage is resumable through its record: it calls ``ws.is_done(stage, h)`` with ``h = config_hash(config)``
 and skips its work when true; otherwise it calls ``ws.mark_started(stage, h)``, does its work, and calls
@@ -47,6 +49,7 @@ except ImportError:  # pragma: no cover - Windows
 __all__ = [
     "STAGES_FILE_VERSION",
     "Workspace",
+    "WorkspaceBusyError",
     "atomic_write_bytes",
     "atomic_write_json",
     "atomic_write_text",
@@ -128,21 +131,23 @@ class Workspace:
 
     ``Workspace(root)`` creates what is missing (the folders and an empty COLMAP database); an existing
     workspace is opened as it is. With ``readonly=True`` nothing is created or written and ``root`` must
-    be an existing workspace.
+    be an existing workspace; ``must_exist=True`` (the stage commands after the first) requires that too.
 
     Attributes:
         root: the folder.
         database_path, sparse_root, logs_dir, reports_dir, stages_path: the paths of the layout.
     Raises:
         PermissionError: ``root`` (or the folder it would be made in) is not writable.
-        FileNotFoundError: ``readonly`` and ``root`` is not a workspace.
+        FileNotFoundError: ``readonly`` or ``must_exist``, and ``root`` is not a workspace.
         NotADirectoryError: ``root`` is a file.
     """
 
     DATABASE_NAME = "database.db"
     STAGES_NAME = "stages.json"
+    PROJECT_NAME = "project.json"
+    LOCK_NAME = ".lock"
 
-    def __init__(self, root: str | os.PathLike[str], *, readonly: bool = False) -> None:
+    def __init__(self, root: str | os.PathLike[str], *, readonly: bool = False, must_exist: bool = False) -> None:
         self.root = Path(root)
         self.readonly = bool(readonly)
         self.database_path = self.root / self.DATABASE_NAME
@@ -151,12 +156,15 @@ class Workspace:
         self.reports_dir = self.root / "reports"
         self.stages_path = self.root / self.STAGES_NAME
         self._lock_path = self.root / ".stages.lock"
+        self.project_path = self.root / self.PROJECT_NAME
         self._db: ColmapDatabase | None = None
         if self.root.exists() and not self.root.is_dir():
             raise NotADirectoryError(f"{self.root}: workspace path is a file, not a folder")
+        if (self.readonly or must_exist) and not self.database_path.is_file():
+            raise FileNotFoundError(f"{self.root}: not a photogram workspace (no {self.DATABASE_NAME}); make one "
+                                    f"with `photogram reconstruct IMAGES -o {self.root}` (or `photogram features "
+                                    f"IMAGES -o {self.root}`)")
         if self.readonly:
-            if not self.database_path.is_file():
-                raise FileNotFoundError(f"{self.root}: not a photogram workspace (no {self.DATABASE_NAME})")
             return
         self._create()
 
@@ -316,3 +324,89 @@ class Workspace:
     def invalidate(self, stage: str) -> None:
         """Forget the record of ``stage`` so that it runs again."""
         self._update_stages(stage, None)
+
+    # ------------------------------------------------------------------ the images it belongs to
+
+    def image_source(self) -> dict[str, Any] | None:
+        """The image folder and images this workspace was made from: ``{"image_dir": str, "images":
+        {name: size in bytes}}``, or None for a new workspace (or one written before the record existed)."""
+        try:
+            data = json.loads(self.project_path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            return None
+        except (OSError, json.JSONDecodeError) as exc:
+            raise ValueError(f"{self.project_path}: unreadable project record ({exc}); delete it to record the "
+                             "image folder again") from exc
+        if not isinstance(data, dict) or not isinstance(data.get("image_dir"), str) \
+                or not isinstance(data.get("images"), dict):
+            raise ValueError(f"{self.project_path}: not a photogram project record; delete it to record the image "
+                             "folder again")
+        return data
+
+    def record_image_source(self, image_dir: str | os.PathLike[str], images: Mapping[str, int]) -> None:
+        """Record the image folder (absolute) and its images ``{name: size in bytes}`` (atomic write)."""
+        if self.readonly:
+            raise PermissionError(f"{self.root}: the workspace was opened read-only")
+        atomic_write_json(self.project_path, {"version": 1, "image_dir": str(Path(image_dir).resolve()),
+                                              "images": {str(k): int(v) for k, v in sorted(images.items())}})
+
+    def reset(self) -> None:
+        """Empty the workspace for another project (``--overwrite``): every database row, the models, the
+        reports, the dense and radiance outputs, the stage and project records. The logs stay."""
+        if self.readonly:
+            raise PermissionError(f"{self.root}: the workspace was opened read-only")
+        import shutil
+
+        self.db.clear_all()
+        for folder in (self.sparse_root, self.reports_dir, self.root / "dense", self.root / "radiance"):
+            shutil.rmtree(folder, ignore_errors=True)
+        for path in (self.stages_path, self.project_path, self.root / "report.html"):
+            path.unlink(missing_ok=True)
+        for folder in (self.sparse_root, self.reports_dir):
+            folder.mkdir(exist_ok=True)
+
+    # ------------------------------------------------------------------ one process at a time
+
+    @contextlib.contextmanager
+    def exclusive(self, command: str = "photogram") -> Iterator[None]:
+        """Hold the workspace for this process while the block runs; another process that asks meanwhile
+        gets a :class:`WorkspaceBusyError` naming this one.
+
+        The lock is a POSIX record lock on ``.lock`` (``fcntl.lockf``): the kernel drops it when the process
+        ends however it ends, so the lock of a killed run is simply taken over, and worker processes do
+        not inherit it. The file holds the PID and the command for the message. Re-entrant within a process.
+        """
+        key = str(self.root.resolve())
+        if fcntl is None or self.readonly or key in _HELD_LOCKS:
+            yield
+            return
+        path = self.root / self.LOCK_NAME
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        except OSError as exc:
+            raise type(exc)(f"{path}: cannot lock the workspace: {exc}") from exc
+        try:
+            try:
+                fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                holder = os.pread(fd, 4096, 0).decode("utf-8", "replace").strip() or "another process"
+                raise WorkspaceBusyError(f"{self.root}: the workspace is in use by {holder}; wait for it to finish "
+                                         "(or stop it) and run again, or use another workspace") from None
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"process {os.getpid()} ({command}, since {_now()})\n".encode(), 0)
+            _HELD_LOCKS.add(key)
+            try:
+                yield
+            finally:
+                _HELD_LOCKS.discard(key)
+                with contextlib.suppress(OSError):
+                    os.ftruncate(fd, 0)
+        finally:
+            os.close(fd)  # releases the lock
+
+
+_HELD_LOCKS: set[str] = set()
+
+
+class WorkspaceBusyError(RuntimeError):
+    """Another process holds the workspace (see :meth:`Workspace.exclusive`)."""

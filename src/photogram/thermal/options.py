@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 
+from photogram.commands._common import float_range
 from photogram.thermal.preprocess import PREPROCESS_METHODS, PreprocessOptions
 
 __all__ = ["add_thermal_arguments", "radiometric_calibration", "thermal_preprocess_options"]
@@ -23,9 +24,9 @@ def add_thermal_arguments(p: argparse.ArgumentParser) -> None:
                        help=f"detection image of a thermal image (default {DEFAULT_METHOD}; implies --thermal)")
     group.add_argument("--thermal-scope", choices=("image", "sequence"), default="image",
                        help="min-max range per image (default) or over the whole sequence")
-    group.add_argument("--thermal-clip", type=float, default=0.5,
+    group.add_argument("--thermal-clip", type=float_range(0, 50, inclusive=(True, False)), default=0.5,
                        help="percent clipped at each end of the value range before normalising (default 0.5)")
-    group.add_argument("--thermal-linear", type=float, nargs=2, metavar=("GAIN", "OFFSET"), default=None,
+    group.add_argument("--thermal-linear", type=float_range(), nargs=2, metavar=("GAIN", "OFFSET"), default=None,
                        help="raw counts to degrees Celsius: T = GAIN * counts + OFFSET (default: keep raw counts)")
 
 
