@@ -223,7 +223,19 @@ def run_one(target: Target, folder: Path, choices: list[int]) -> str | None:
         shutil.rmtree(folder)
     folder.mkdir(parents=True)
     path = target.make(folder)
-    path.write_bytes(mutate(path.read_bytes(), choices))
+    return _parse_bytes(target, path, mutate(path.read_bytes(), choices))
+
+
+def run_bytes(target: Target, folder: Path, data: bytes) -> str | None:
+    """Like :func:`run_one` with the file's content given: ``data`` replaces ``target``'s sample."""
+    if folder.exists():
+        shutil.rmtree(folder)
+    folder.mkdir(parents=True)
+    return _parse_bytes(target, target.make(folder), data)
+
+
+def _parse_bytes(target: Target, path: Path, data: bytes) -> str | None:
+    path.write_bytes(data)
     try:
         target.parse(path)
     except ValueError as err:
@@ -233,3 +245,96 @@ def run_one(target: Target, folder: Path, choices: list[int]) -> str | None:
     except Exception as err:
         return f"{target.name}: unhandled {type(err).__name__}: {err}"
     return None
+
+
+@dataclass(frozen=True)
+class Regression:
+    """An input that once hung, crashed or leaked another exception: ``data`` is the whole file given
+    to ``target``; ``message`` is a part of the ValueError it must now raise (None: it must parse)."""
+
+    target: str
+    data: bytes
+    message: str | None
+    note: str
+
+
+_STRECHA_LINES = [b"2759.48 0.0 1520.69", b"0.0 2764.16 1006.81", b"0.0 0.0 1.0", b"0.0 0.0 0.0",
+                  b"-0.12716431598536546 0.17385114628898174 0.976527017380462",
+                  b"-0.0 0.9845196782518894 -0.17527408004264702",
+                  b"-0.9918816646858506 -0.022288608498587402 -0.1251957714590336",
+                  b"-7.799999999999999 1.4 1.0", b"3072 2048"]
+
+
+def _strecha_with(line: int, text: bytes) -> bytes:
+    lines = list(_STRECHA_LINES)
+    lines[line] = text
+    return b"\n".join(lines) + b"\n"
+
+
+_PLY_HEAD = (b"ply\nformat {fmt} 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+             b"element face 1\nproperty list {count} int vertex_indices\nend_header\n")
+
+
+def _ply(fmt: bytes, count: bytes, body: bytes) -> bytes:
+    return _PLY_HEAD.replace(b"{fmt}", fmt).replace(b"{count}", count) + body
+
+
+REGRESSIONS: list[Regression] = [
+    Regression("strecha-camera", _strecha_with(4, b"-0.1271e30816431598536546 0.17385114628898174 0.976527017380462"),
+               "not finite",
+               "issue 17: benchmarks/fuzz.py seed 9 input 1636 (of 3000) HUNG: the exponent made R[0, 0] = -inf, "
+               "R Rᵀ - I held NaN so the orthonormality test (NaN > 1e-4 is False) let it through, and "
+               "LAPACK's SVD in project_to_so3 loops forever on inf"),
+    Regression("strecha-camera", _strecha_with(5, b"nan 0.9845196782518894 -0.17527408004264702"), "not finite",
+               "NaN in R: LinAlgError (a ValueError without the file name) from the SVD"),
+    Regression("strecha-camera", _strecha_with(4, b"1e308 1e308 -1e308"), "not orthonormal",
+               "finite entries whose products overflow to inf - inf = NaN in R Rᵀ"),
+    Regression("strecha-camera", _strecha_with(8, b"nan 2048"), "not finite",
+               "int(NaN) raised a ValueError without the file name"),
+    Regression("strecha-camera", _strecha_with(8, b"3072 99999999999"), "image height",
+               "an image size that no width x height array could hold"),
+    Regression("strecha-camera", _strecha_with(8, b"3072.5 2048"), "image width", "a fractional width"),
+    Regression("ply-ascii", _ply(b"ascii", b"char", b"0 0 0\n-1 0 0 0\n"), "negative",
+               "a negative list length gave an IndexError"),
+    Regression("ply-ascii", _ply(b"ascii", b"uint", b"0 0 0\n99999999999 0 0 0\n"), "more than",
+               "a list length beyond the file"),
+    Regression("ply-binary", _ply(b"binary_little_endian", b"char", b"\0" * 12 + b"\xff"), "negative",
+               "a negative list length: numpy's dtype error without the file name"),
+    Regression("ply-binary", _ply(b"binary_little_endian", b"uint", b"\0" * 12 + b"\xff\xff\xff\xff"),
+               "more than", "a list length of 2^32 - 1: numpy's dtype error without the file name"),
+    Regression("ply-binary", _PLY_HEAD.replace(b"element face 1", b"element face 99999999999999999999")
+               .replace(b"{fmt}", b"binary_little_endian").replace(b"{count}", b"uchar") + b"\0" * 12,
+               "element count", "a count beyond int64: OverflowError"),
+    Regression("course-matching", b"nFeatures: 3\n2 255 0 0 10.5 20.25 " + b"9" * 5000 + b" 30.0 40.5\n",
+               "at most 18 digits", "a 5000-digit image id: Python's int() digit limit named no file"),
+    Regression("colmap-text-cameras", b"1 PINHOLE 99999999999 480 500 500 320 240\n", "image width",
+               "a camera no width x height image could match"),
+]
+
+
+def check_regression(case: Regression, folder: Path) -> str | None:
+    """None when ``case`` now behaves: it parses (``message`` None) or raises a ValueError that names
+    the file and contains ``message``; else what went wrong."""
+    target = next(t for t in TARGETS if t.name == case.target)
+    problem = run_bytes(target, folder, case.data)
+    if problem:
+        return f"{problem} ({case.note})"
+    if folder.exists():
+        shutil.rmtree(folder)
+    folder.mkdir(parents=True)
+    path = target.make(folder)
+    path.write_bytes(case.data)
+    try:
+        target.parse(path)
+    except ValueError as err:
+        if case.message is None or case.message not in str(err):
+            return f"{case.target}: expected {case.message!r} in the error, got {err} ({case.note})"
+        return None
+    if case.message is not None:
+        return f"{case.target}: parsed without the expected error {case.message!r} ({case.note})"
+    return None
+
+
+def check_regressions(folder: Path) -> list[str]:
+    """:func:`check_regression` of every case in :data:`REGRESSIONS` (for a child process with a timeout)."""
+    return [p for k, case in enumerate(REGRESSIONS) if (p := check_regression(case, folder / f"case{k}"))]

@@ -4,10 +4,17 @@ many more inputs."""
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from tests.reliability.fuzz_targets import TARGETS, run_one
+from tests.reliability.fuzz_targets import REGRESSIONS, TARGETS, run_one
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.parametrize("target", TARGETS, ids=[t.name for t in TARGETS])
@@ -34,3 +41,19 @@ def test_unmutated_samples_parse() -> None:
             folder = Path(tmp) / target.name
             folder.mkdir()
             target.parse(target.make(folder))
+
+
+def test_regression_inputs_fail_fast_with_a_clear_error(tmp_path) -> None:
+    """The inputs that once hung (issue 17: a Strecha .camera with -inf in R sent LAPACK's SVD into an
+    endless loop) or leaked another exception now raise a ValueError naming the file and the problem.
+    They run in a child process with a timeout, so a hang fails this test instead of freezing the run."""
+    code = ("import json, sys; from pathlib import Path; from tests.reliability.fuzz_targets import "
+            "check_regressions; print(json.dumps(check_regressions(Path(sys.argv[1]))))")
+    try:
+        done = subprocess.run([sys.executable, "-c", code, str(tmp_path)], cwd=ROOT, capture_output=True,
+                              text=True, timeout=60)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"the {len(REGRESSIONS)} regression inputs did not finish within 60 s (a parser hangs)")
+    assert done.returncode == 0, done.stderr[-2000:]
+    problems = json.loads(done.stdout.strip().splitlines()[-1])
+    assert problems == [], "\n".join(problems)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -59,6 +60,20 @@ class StrechaPair:
         return self.view2.cam_from_world * self.view1.cam_from_world.inverse()
 
 
+def _load_cached_features(cache: Path) -> Features | None:
+    """The features cached in ``cache``, or None (with a warning naming it) when it is unreadable."""
+    try:
+        with open(cache, "rb") as handle, np.load(handle, allow_pickle=False) as data:
+            keypoints, descriptors = np.array(data["keypoints"]), np.array(data["descriptors"])
+        if keypoints.ndim != 2 or descriptors.ndim != 2 or len(keypoints) != len(descriptors):
+            raise ValueError(f"keypoints {keypoints.shape} and descriptors {descriptors.shape} do not match")
+        return Features(keypoints, descriptors)
+    except Exception as err:  # a truncated or foreign file: numpy's messages name no file
+        warnings.warn(f"{cache}: unreadable feature cache ({type(err).__name__}: {err}); recomputing",
+                      UserWarning, stacklevel=3)
+        return None
+
+
 def load_strecha_views(scene: str, sift: SiftOptions | None = None, data_dir: Path | None = None,
                        cache_dir: Path | None = None) -> list[StrechaView]:
     """All views of a Strecha scene with SIFT features (cached as .npz in ``cache_dir`` when given)."""
@@ -75,8 +90,7 @@ def load_strecha_views(scene: str, sift: SiftOptions | None = None, data_dir: Pa
             key = f"{scene}_{path.stem}_{sift.max_image_size}_{sift.max_num_features}_{int(sift.root_sift)}"
             cache = Path(cache_dir) / f"{key}.npz"
             if cache.exists():
-                data = np.load(cache)
-                features = Features(data["keypoints"], data["descriptors"])
+                features = _load_cached_features(cache)
         if features is None:
             image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
             if image is None:

@@ -140,6 +140,24 @@ def _rgb(image: np.ndarray) -> np.ndarray:
     return img[:, :, 2::-1] if img.shape[2] >= 3 else np.repeat(img[:, :, :1], 3, axis=2)
 
 
+def load_map(path: Path, ndim: int, what: str) -> np.ndarray:
+    """A depth/normal/confidence ``.npy`` memory-mapped (pickles refused).
+
+    Raises:
+        ValueError: naming the file, when it cannot be read as a numeric array of ``ndim`` dimensions.
+    """
+    try:
+        array = np.load(path, mmap_mode="r", allow_pickle=False)
+    except FileNotFoundError:
+        raise
+    except Exception as err:  # truncated, random bytes, a pickle...: numpy names no file
+        raise ValueError(f"{path}: not a readable {what} (.npy): {type(err).__name__}: {err}") from None
+    if not isinstance(array, np.ndarray) or array.ndim != ndim or array.dtype.kind != "f":
+        raise ValueError(f"{path}: a {what} must be a {ndim}-D float array, got "
+                         f"{getattr(array, 'dtype', type(array).__name__)} {getattr(array, 'shape', '')}")
+    return array
+
+
 def fuse_depth_maps(views: Sequence[FusionView], options: FusionOptions | None = None,
                     temperature: Callable[[int], np.ndarray | None] | None = None) -> FusedPoints:
     """Fuse the depth maps of ``views`` into one point cloud (see the module docstring).
@@ -158,7 +176,7 @@ def fuse_depth_maps(views: Sequence[FusionView], options: FusionOptions | None =
     cos_normal = np.cos(np.radians(options.max_normal_angle_deg))
     chunks: list[dict[str, np.ndarray]] = []
     for view in progress(views, total=len(views), desc="fusion", unit="img"):
-        depth = np.load(view.depth_path, mmap_mode="r")
+        depth = load_map(view.depth_path, 2, "depth map")
         h, w = depth.shape
         mask = np.isfinite(depth)
         if used[view.image_id] is not None:
@@ -172,7 +190,11 @@ def fuse_depth_maps(views: Sequence[FusionView], options: FusionOptions | None =
         X = world_from_ref.apply(rays * z[:, None])
         n_ref = None
         if view.normal_path is not None:
-            n_ref = np.asarray(np.load(view.normal_path, mmap_mode="r")[rows, cols], dtype=np.float64)
+            normal = load_map(view.normal_path, 3, "normal map")
+            if normal.shape != (h, w, 3):
+                raise ValueError(f"{view.normal_path}: a normal map of shape {normal.shape}, the depth map "
+                                 f"{view.depth_path.name} is {h}x{w}: expected ({h}, {w}, 3)")
+            n_ref = np.asarray(normal[rows, cols], dtype=np.float64)
             n_ref = n_ref @ view.cam_from_world.rotation  # R^T n: camera -> world
         p = len(X)
         pos_sum = X.copy()
@@ -193,7 +215,7 @@ def fuse_depth_maps(views: Sequence[FusionView], options: FusionOptions | None =
             src = by_id.get(sid)
             if src is None:
                 continue
-            d_src = np.load(src.depth_path, mmap_mode="r")
+            d_src = load_map(src.depth_path, 2, "depth map")
             hs, ws = d_src.shape
             px, z_proj = _project(src.camera, src.cam_from_world, X)
             qc, qr = np.floor(px[:, 0]), np.floor(px[:, 1])
@@ -215,7 +237,7 @@ def fuse_depth_maps(views: Sequence[FusionView], options: FusionOptions | None =
             good = np.isfinite(dist) & (dist <= options.max_reprojection_px)
             n_src = None
             if src.normal_path is not None and (n_ref is not None or options.max_normal_angle_deg < 180):
-                n_src = np.asarray(np.load(src.normal_path, mmap_mode="r")[qi[0][idx], qi[1][idx]], dtype=np.float64)
+                n_src = np.asarray(load_map(src.normal_path, 3, "normal map")[qi[0][idx], qi[1][idx]], dtype=np.float64)
                 n_src = n_src @ src.cam_from_world.rotation
                 if n_ref is not None and options.max_normal_angle_deg < 180:
                     with np.errstate(invalid="ignore"):

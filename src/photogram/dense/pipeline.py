@@ -13,7 +13,9 @@ then :func:`dense_reconstruct` writes there::
 
 and the workspace gets ``reports/dense.json`` and the pictures ``reports/dense_fused.png`` and
 ``reports/dense_mesh.png``. A depth map whose ``.json`` holds the same hash (same options, cameras,
-poses, sources and depth range) is not recomputed, so an interrupted run resumes; depth maps are
+poses, sources and depth range) and sound maps (:func:`check_depth_files`: readable, float32, the
+right shapes, valid values) is not recomputed, so an interrupted run resumes; a cached map that fails
+the check is recomputed with a warning naming the file; depth maps are
 computed in ``num_workers`` processes (one per core by default, each with one OpenCV thread), and the
 fusion memory-maps them from disk. An image with no usable source view gets no depth map and a
 warning; a workspace without a sparse model is an error that says so.
@@ -47,7 +49,7 @@ from photogram.io.workspace import atomic_write_bytes, atomic_write_json, config
 from photogram.progress import progress
 from photogram.scene.reconstruction import Reconstruction
 
-__all__ = ["DenseConfig", "DenseReport", "dense_reconstruct", "run_dense"]
+__all__ = ["DenseConfig", "DenseReport", "check_depth_files", "dense_reconstruct", "run_dense"]
 
 logger = logging.getLogger(__name__)
 
@@ -81,6 +83,7 @@ class DenseReport:
 
     depth_maps: dict[str, str] = field(default_factory=dict)  # name -> "computed" | "reused"
     skipped: dict[str, str] = field(default_factory=dict)  # name -> why no depth map
+    recomputed: dict[str, str] = field(default_factory=dict)  # name -> why its cached maps were not used
     num_points: int = 0
     num_vertices: int = 0
     num_faces: int = 0
@@ -109,6 +112,7 @@ class DenseReport:
         rows.append("time: " + ", ".join(f"{k} {v:.1f} s" for k, v in self.seconds.items())
                     + f"; peak memory {self.peak_memory_mib:.0f} MiB")
         rows += [f"  {name}: no depth map ({why})" for name, why in sorted(self.skipped.items())]
+        rows += [f"  {name}: recomputed ({why})" for name, why in sorted(self.recomputed.items())]
         return rows
 
 
@@ -146,6 +150,49 @@ def _save_npy(path: Path, array: np.ndarray) -> None:
     buf = io.BytesIO()
     np.save(buf, array)
     atomic_write_bytes(path, buf.getvalue(), fsync=False)
+
+
+_MAP_KINDS = ("depth", "normal", "conf")
+
+
+def check_depth_files(stem: Path, width: int, height: int) -> str | None:
+    """Why the cached maps ``<stem>.depth/.normal/.conf.npy`` of a ``width`` x ``height`` depth map
+    cannot be used, naming the file; None when all three are sound.
+
+    Checks: each file readable as a float32 ``.npy`` (no pickle) of shape (H, W), (H, W, 3), (H, W);
+    depth positive where finite, NaN elsewhere (no inf); normals all-finite or all-NaN per pixel, unit
+    length where finite; confidence (aggregated NCC) in [-1, 1] exactly where the depth is valid.
+    """
+    shapes = {"depth": (height, width), "normal": (height, width, 3), "conf": (height, width)}
+    arrays = {}
+    for kind in _MAP_KINDS:
+        path = stem.with_name(f"{stem.name}.{kind}.npy")
+        if not path.is_file():
+            return f"{path}: missing"
+        try:
+            array = np.load(path, allow_pickle=False)
+        except Exception as err:  # truncated, random bytes, a pickle...: numpy names no file
+            return f"{path}: unreadable ({type(err).__name__}: {err})"
+        if not isinstance(array, np.ndarray) or array.dtype != np.float32:
+            return f"{path}: dtype {getattr(array, 'dtype', type(array).__name__)}, expected float32"
+        if array.shape != shapes[kind]:
+            return f"{path}: shape {array.shape}, expected {shapes[kind]} for a {width}x{height} depth map"
+        arrays[kind] = array
+    depth, normal, conf = arrays["depth"], arrays["normal"], arrays["conf"]
+    valid = np.isfinite(depth)
+    name = stem.name
+    if np.any(np.isinf(depth)) or np.any(depth[valid] <= 0):
+        return f"{stem.with_name(name + '.depth.npy')}: depths must be positive or NaN (invalid)"
+    finite = np.isfinite(normal)
+    norms = np.linalg.norm(normal[finite.all(axis=2)], axis=1)
+    if (np.any(np.isinf(normal)) or np.any(finite.any(axis=2) != finite.all(axis=2))
+            or np.any(np.abs(norms - 1.0) > 1e-3)):
+        return f"{stem.with_name(name + '.normal.npy')}: normals must be unit vectors or NaN"
+    if np.any(np.isfinite(conf) != valid):
+        return f"{stem.with_name(name + '.conf.npy')}: the confidence must be finite exactly where the depth is valid"
+    if np.any(np.abs(conf[valid]) > 1.0 + 1e-4):
+        return f"{stem.with_name(name + '.conf.npy')}: confidence (NCC) values outside [-1, 1]"
+    return None
 
 
 def _depth_task(task: dict[str, Any]) -> dict[str, Any]:
@@ -243,11 +290,19 @@ def dense_reconstruct(reconstruction: Reconstruction, image_dir: str | os.PathLi
                                    | {"sources": [{k: v for k, v in s.items() if k != "image"} for s in sources]})
         have[iid] = task
         marker = depth_dir / f"{_safe_name(im.name)}.json"
-        try:
-            done = json.loads(marker.read_text()).get("hash") == task["hash"] and all(
-                (depth_dir / f"{_safe_name(im.name)}.{kind}.npy").is_file() for kind in ("depth", "normal"))
-        except (OSError, ValueError):
-            done = False
+        done = False
+        if marker.is_file():
+            try:
+                done = json.loads(marker.read_text()).get("hash") == task["hash"]
+            except (OSError, ValueError, AttributeError):
+                warnings.warn(f"dense: {marker} is unreadable; recomputing the depth map of {im.name}",
+                              UserWarning, stacklevel=2)
+        if done:
+            problem = check_depth_files(depth_dir / _safe_name(im.name), cam.width, cam.height)
+            if problem:
+                warnings.warn(f"dense: {problem}; recomputing the depth map of {im.name}", UserWarning, stacklevel=2)
+                report.recomputed[im.name] = problem
+                done = False
         if done:
             report.depth_maps[im.name] = "reused"
         else:

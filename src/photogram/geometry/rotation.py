@@ -199,8 +199,12 @@ def project_to_so3(matrices: np.ndarray) -> np.ndarray:
         matrices: (3, 3) or (N, 3, 3).
     Returns:
         Same shape, rotation matrices.
+    Raises:
+        ValueError: a non-finite entry (LAPACK's SVD loops forever on inf).
     """
     M, single = _as_batch(matrices, (3, 3), "matrices")
+    if not np.all(np.isfinite(M)):
+        raise ValueError("project_to_so3: the matrices hold NaN or inf")
     U, _, Vt = np.linalg.svd(M)
     d = np.sign(np.linalg.det(U @ Vt))
     d = np.where(d == 0, 1.0, d)

@@ -557,7 +557,7 @@ def read_middlebury_par(path: PathLike) -> dict[str, tuple[np.ndarray, np.ndarra
         name = tokens[0]
         values = _floats(tokens[1:], f"{path}:{line_no}", f"camera of {name}")
         K, R, t = values[:9].reshape(3, 3), values[9:18].reshape(3, 3), values[18:21].copy()
-        if np.abs(R @ R.T - np.eye(3)).max() > 1e-4 or np.linalg.det(R) < 0:
+        if not np.abs(R @ R.T - np.eye(3)).max() <= 1e-4 or not np.linalg.det(R) >= 0:  # NaN fails too
             raise ValueError(f"{path}:{line_no}: the rotation of {name} is not a rotation matrix")
         if name in out:
             raise ValueError(f"{path}:{line_no}: image {name} appears twice")

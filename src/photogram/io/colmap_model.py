@@ -45,6 +45,7 @@ import numpy as np
 from photogram.camera import Camera, camera_model
 from photogram.geometry.rigid import Rigid3
 from photogram.geometry.rotation import quat_from_rotmat, rotmat_from_quat
+from photogram.io.limits import check_image_size
 from photogram.scene.reconstruction import INVALID_POINT3D_ID, Image, Point3D, Reconstruction
 
 __all__ = ["MODEL_FILES", "detect_model_format", "read_model", "write_model"]
@@ -417,7 +418,8 @@ def _read_cameras_text(path: Path) -> dict[int, Camera]:
             if len(tokens) < 4:
                 raise ValueError(f"expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS[], got {len(tokens)} fields")
             cid = _parse_id(tokens[0], "camera id")
-            cam = Camera(tokens[1], int(tokens[2]), int(tokens[3]), np.array(tokens[4:], dtype=np.float64), cid)
+            width, height = check_image_size(int(tokens[2]), int(tokens[3]), "camera")
+            cam = Camera(tokens[1], width, height, np.array(tokens[4:], dtype=np.float64), cid)
         except (ValueError, KeyError) as e:
             raise _line_error(path, k + 1, "malformed camera line", line, e) from None
         if cid in cameras:
@@ -669,6 +671,7 @@ def _read_cameras_binary(path: Path) -> dict[int, Camera]:
         try:
             if cid <= 0:
                 raise ValueError(f"camera id must be positive, got {cid}")
+            width, height = check_image_size(width, height, "camera")
             cam = Camera(model.name, width, height, params.astype(np.float64), cid)
         except ValueError as e:
             raise buf.error(f"camera {cid}: {e}", start) from None

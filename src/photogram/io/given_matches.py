@@ -93,8 +93,9 @@ def _finite_float(token: str, where: str, what: str) -> float:
 
 
 def _integer(token: str, where: str, what: str) -> int:
-    if not re.fullmatch(r"[+-]?\d+", token):
-        raise ValueError(f"{where}: {what} must be an integer, got {token!r}")
+    if not re.fullmatch(r"[+-]?\d{1,18}", token):  # 18 digits: beyond any count, within int64
+        shown = token if len(token) <= 40 else token[:37] + "..."
+        raise ValueError(f"{where}: {what} must be an integer of at most 18 digits, got {shown!r}")
     return int(token)
 
 

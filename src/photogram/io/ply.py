@@ -212,6 +212,7 @@ def _parse_header(path: Path, data: bytes) -> tuple[str | None, list[_Element], 
         text = data[:marker.start()].decode("ascii")
     except UnicodeDecodeError:
         raise ValueError(f"{path}: the PLY header is not ASCII") from None
+    body_size = len(data) - marker.end()
     lines = text.replace("\r", "").split("\n")
     if lines[0].strip() != "ply":
         raise ValueError(f"{path}: header line 1: expected 'ply', got {lines[0]!r}")
@@ -233,6 +234,9 @@ def _parse_header(path: Path, data: bytes) -> tuple[str | None, list[_Element], 
                 count = int(tokens[2])
                 if count < 0:
                     raise ValueError(f"negative element count {count}")
+                if count > body_size:  # every record takes at least one byte (binary) or token (ASCII)
+                    raise ValueError(f"element count {count} is larger than the {body_size} bytes of data "
+                                     "after the header")
                 elements.append(_Element(tokens[1], count))
             elif tokens[0] == "property":
                 if not elements:
@@ -270,6 +274,10 @@ def _read_binary_element(path: Path, data: bytes, offset: int, element: _Element
         if pos + np.dtype(count_t).itemsize > len(data):
             raise ValueError(f"{path}: byte offset {pos}: file truncated in element {element.name!r}")
         length = int(np.frombuffer(data, dtype=order + count_t, count=1, offset=pos)[0])
+        if not 0 <= length <= (len(data) - pos) // np.dtype(t).itemsize:
+            raise ValueError(f"{path}: byte offset {pos}: element {element.name!r}: list {name!r} has length "
+                             f"{length}, " + ("negative" if length < 0 else
+                                              f"more than the {len(data) - pos} bytes left in the file"))
         fields.append((f"{name}#count", order + count_t))
         fields.append((name, order + t, (length,)))
         pos += np.dtype(count_t).itemsize + length * np.dtype(t).itemsize
@@ -300,17 +308,21 @@ def _read_ascii_elements(path: Path, body: bytes, elements: list[_Element]) -> l
             results.append({name: np.zeros((0,), dtype=t) for name, t, _ in element.properties})
             continue
         columns, width = [], 0  # (name, type, first column, list length or None)
-        try:
-            for name, t, count_t in element.properties:
-                if count_t is None:
-                    columns.append((name, t, width, None))
-                    width += 1
-                else:
-                    length = int(tokens[pos + width])
-                    columns.append((name, t, width, length))
-                    width += 1 + length
-        except (IndexError, ValueError):
-            raise ValueError(f"{path}: ASCII body truncated or malformed in element {element.name!r}") from None
+        for name, t, count_t in element.properties:
+            if count_t is None:
+                columns.append((name, t, width, None))
+                width += 1
+                continue
+            try:
+                length = int(tokens[pos + width])
+            except (IndexError, ValueError):
+                raise ValueError(f"{path}: ASCII body truncated or malformed in element {element.name!r}") from None
+            if not 0 <= length <= len(tokens) - pos:
+                raise ValueError(f"{path}: element {element.name!r}: list {name!r} has length {length}, "
+                                 + ("negative" if length < 0 else
+                                    f"more than the {len(tokens) - pos} values left in the file"))
+            columns.append((name, t, width, length))
+            width += 1 + length
         n_tokens = width * element.count
         if pos + n_tokens > len(tokens):
             raise ValueError(f"{path}: ASCII body truncated: element {element.name!r} needs {n_tokens} values, "
@@ -352,8 +364,9 @@ def read_ply(path: str | os.PathLike) -> dict[str, np.ndarray]:
         (F, k) int32 from ``vertex_indices`` (or ``vertex_index``); properties of other elements as
         ``"ELEMENT.PROPERTY"``.
     Raises:
-        ValueError: not a PLY file, a malformed header (naming the line), a truncated or oversized
-            body, lists of varying lengths, no vertex x y z.
+        ValueError: not a PLY file, a malformed header (naming the line), an element count larger
+            than the body's size in bytes, a list length that is negative or beyond the file, a
+            truncated or oversized body, lists of varying lengths, no vertex x y z.
     """
     path = Path(path)
     data = path.read_bytes()
