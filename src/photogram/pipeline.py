@@ -663,6 +663,7 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
         stage_seconds["mapping"] = time.perf_counter() - start
         stage_memory = {name: info.get("peak_rss_mb") for name, info in infos.items()}
         stage_memory["mapping"] = peak_rss_mb()
+        _write_refused_evidence(workspace, report)
         order = getattr(report, "registration_order", {})
         atomic_write_json(workspace.root / "reports" / "mapping.json", {
             "seconds": stage_seconds,
@@ -676,6 +677,19 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
         })
     workspace.mark_done("mapping", config_hash(asdict(options)))
     return models, report
+
+
+def _write_refused_evidence(workspace: Workspace, report) -> None:
+    """``reports/view_graph.json`` (a report section): the pairs the cycle check removed before mapping,
+    with the cycle each broke, and the merges of models; removed when this mapping had no such step."""
+    path = workspace.reports_dir / "view_graph.json"
+    check = getattr(report, "cycle_check", None)
+    if check is None:
+        path.unlink(missing_ok=True)
+        return
+    atomic_write_json(path, {"title": "Evidence refused before and during mapping", "pairs": check.summary(),
+                             "cycle check": check.lines(),
+                             "merges": list(getattr(report, "merges", [])) or ["no models merged"]})
 
 
 def mapping_route(workspace: Workspace, intrinsics: str = "auto", camera_file: str | None = None):

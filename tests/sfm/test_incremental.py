@@ -107,10 +107,12 @@ def test_pose_that_contradicts_every_verified_pair_is_not_registered(caplog) -> 
             g.cam2_from_cam1 = twist * g.cam2_from_cam1
     options = dict(init_min_tri_angle_deg=4.0, refine_focal=False, refine_extra=False)
     weak = dict(abs_pose_pair_check_max_inliers=10**6)
-    caplog.set_level("INFO", logger="photogram.sfm.incremental")
+    caplog.set_level("INFO", logger="photogram.sfm.mapper")
     models, report = incremental_mapping(cameras, images, geometries, MapperOptions(**weak, **options))
     assert 6 not in report.registered and len(models[0].registered_image_ids()) == 5
-    assert "image 6 not registered: its pose" in caplog.text and "disagrees by" in caplog.text
+    assert "image 6 not registered: its pose disagrees with each of its verified pairs" in caplog.text
+    why = report.unregistered_reasons[6]  # the report says why, with the best attempt's figures
+    assert why.startswith("its pose disagrees with each of its verified pairs") and "0 of 5 pairs agree" in why
     models, report = incremental_mapping(cameras, images, geometries,
                                          MapperOptions(abs_pose_max_pair_rotation_deg=180.0, **weak, **options))
     assert 6 in report.registered

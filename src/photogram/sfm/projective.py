@@ -65,7 +65,8 @@ from photogram.robust.losses import RobustLoss
 from photogram.robust.ransac import RansacOptions
 from photogram.scene.reconstruction import Image, Reconstruction
 from photogram.scene.two_view_geometry import TwoViewConfiguration, TwoViewGeometry
-from photogram.sfm.incremental import MapperOptions, MappingReport, _adjust, _filter, _grow, _Model, incremental_mapping
+from photogram.sfm.incremental import MapperOptions, MappingReport, incremental_mapping
+from photogram.sfm.mapper import IncrementalMapper
 from photogram.sfm.tracks import Tracks, build_tracks
 
 logger = logging.getLogger(__name__)
@@ -622,7 +623,7 @@ def _projective_route(cameras, images, geometries, options: UncalibratedOptions,
             f = 0.5 * (K[0, 0] + K[1, 1])
             metric_cameras[key] = Camera(cls.name, *sizes[image_id], cls.params_from_intrinsics(f, f, K[0, 2], K[1, 2]))
     metric_images = {i: dataclasses.replace(im, camera_id=key_of(i)) for i, im in images.items()}
-    mapper = _Model(metric_cameras, metric_images, model.tracks)
+    mapper = IncrementalMapper(metric_cameras, metric_images, model.tracks, options.metric)
     for k, image_id in enumerate(registered):
         mapper.rec.images[image_id].cam_from_world = upgrade.cams_from_world[k]
     _add_metric_points(mapper, model, upgrade, img, options.metric.max_reproj_error_px)
@@ -631,9 +632,11 @@ def _projective_route(cameras, images, geometries, options: UncalibratedOptions,
     if len(mapper.rec.points3d) < 10:
         raise UncalibratedReconstructionError(f"after the metric upgrade only {len(mapper.rec.points3d)} points "
                                               "reproject well")
-    _adjust(mapper, options.metric, fixed_gauge=True)
-    _filter(mapper, options.metric)
-    _grow(mapper, set(images), options.metric, rng)
+    mapper.order = list(registered)
+    mapper.initial_pair = tuple(registered[:2])
+    mapper.adjust_global()
+    mapper.filter()
+    mapper.grow(set(images), rng)
     rec = mapper.rec
     _check_metric(rec, options)
     for camera_id, cam in rec.cameras.items():
@@ -650,7 +653,8 @@ def _projective_route(cameras, images, geometries, options: UncalibratedOptions,
     return [rec], report
 
 
-def _add_metric_points(mapper: _Model, model: _ProjectiveModel, upgrade, img: np.ndarray, max_error_px: float) -> None:
+def _add_metric_points(mapper: IncrementalMapper, model: _ProjectiveModel, upgrade, img: np.ndarray,
+                       max_error_px: float) -> None:
     """Points of the upgraded model in front of their cameras, with the observations that reproject
     within ``max_error_px`` through the metric cameras (at least two)."""
     rec = mapper.rec
