@@ -137,6 +137,9 @@ def _cmd_reconstruct(args: argparse.Namespace) -> int:
 
     _check_image_source(args.images)  # before the workspace is made: a mistyped path leaves nothing behind
     _logging(args, args.output)
+    from photogram._kernels import RECONSTRUCTION_GROUPS, warm_kernels
+
+    warm_kernels(RECONSTRUCTION_GROUPS)  # compiled once, announced, before any worker starts (first run only)
     timings = {}
     with Workspace(args.output) as ws, ws.exclusive("photogram reconstruct"):
         return _reconstruct_in(ws, args, timings)

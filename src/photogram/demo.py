@@ -103,7 +103,9 @@ def run_reconstruction_demo(workspace: str | None = None, num_views: int = 10, s
         num_views: cameras on an arc in front of the scene.
         seed: texture seed.
     Returns:
-        (Evaluation, the largest Reconstruction, seconds per stage, the folder or None).
+        (Evaluation, the largest Reconstruction, seconds per stage, the folder or None). On a cold numba
+        cache the kernels are compiled first, once, over the cores ("compiling kernels, first run only",
+        with its time on stderr), so that no worker process compiles them again.
     """
     import tempfile
 
@@ -115,6 +117,7 @@ def run_reconstruction_demo(workspace: str | None = None, num_views: int = 10, s
 
     import cv2
 
+    from photogram._kernels import RECONSTRUCTION_GROUPS, warm_kernels
     from photogram.camera import Camera
     from photogram.evaluation import GroundTruthCamera, evaluate
     from photogram.features.sift import SiftOptions
@@ -124,6 +127,7 @@ def run_reconstruction_demo(workspace: str | None = None, num_views: int = 10, s
     from photogram.scene.synthetic import look_at
     from photogram.sfm.incremental import MapperOptions
 
+    warm_kernels(RECONSTRUCTION_GROUPS)  # a cold cache: compiled once here, not in every worker
     rng = np.random.default_rng(seed)
     patches = box_room_scene(rng)
     camera = Camera("PINHOLE", 800, 600, [650.0, 650.0, 400.0, 300.0])

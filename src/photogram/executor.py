@@ -16,6 +16,11 @@ Results in item order make the database identical (ids, rows) whichever executor
 
 Worker state (an open read-only database, options) is set up by ``initializer(*initargs)`` once per
 worker process; on Dask that happens lazily in the first task a worker runs with a new setup.
+
+numba kernels: before a local pool starts, the kernels its task needs (:data:`photogram._kernels.TASK_KERNELS`)
+are compiled once, spread over the cores, when numba's disk cache lacks them ("compiling kernels, first
+run only"); the workers then load them from the cache instead of each compiling the same kernels.
+Any kernel that still compiles at first use says so, once per process.
 """
 
 from __future__ import annotations
@@ -69,6 +74,7 @@ class InProcessExecutor(Executor):
     parallel = False
 
     def map(self, fn, items, *more, initializer=None, initargs=(), chunksize=1):
+        _compile_notice()
         if initializer is not None:
             initializer(*initargs)
         return map(fn, items, *more)
@@ -92,8 +98,9 @@ class LocalExecutor(Executor):
 
     @staticmethod
     def _pool_map(workers, fn, items, more, initializer, initargs, chunksize) -> Iterator:
-        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"), initializer=initializer,
-                                   initargs=initargs)
+        _warm_kernels_for(fn, workers)
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"), initializer=_worker_setup,
+                                   initargs=(initializer, initargs))
         try:
             with _workers_ignore_ctrl_c():  # the workers are started by the submissions in map()
                 results = pool.map(fn, items, *more, chunksize=max(1, chunksize))
@@ -115,6 +122,36 @@ def _workers_ignore_ctrl_c() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
+
+
+def _compile_notice() -> None:
+    """Say so on screen when a kernel compiles at first use in this process (never fatal)."""
+    try:
+        from photogram._kernels import install_compile_notice
+
+        install_compile_notice()
+    except Exception as err:  # pragma: no cover - a numba without the event API
+        logger.debug("kernels: no compile notice: %s", err)
+
+
+def _warm_kernels_for(fn: Callable, workers: int) -> None:
+    """Compile the kernels ``fn`` needs once, here, before ``workers`` processes would each compile them."""
+    _compile_notice()
+    try:
+        from photogram._kernels import kernel_groups_for, warm_kernels
+
+        groups = kernel_groups_for(fn)
+        if groups:
+            warm_kernels(groups, processes=workers)
+    except Exception as err:  # the workers then compile at first use (and say so)
+        logger.debug("kernels: warm-up skipped: %s", err)
+
+
+def _worker_setup(initializer: Callable | None, initargs: tuple) -> None:
+    """A local pool worker: the compile notice, then the stage's own ``initializer``."""
+    _compile_notice()
+    if initializer is not None:
+        initializer(*initargs)
 
 
 def resolve_executor(executor: Executor | None, num_workers: int, num_items: int, min_parallel: int = 1) -> Executor:

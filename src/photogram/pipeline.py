@@ -608,6 +608,9 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
     ``georeference.json`` (GPS residuals, outliers) and ``cameras_geo.csv`` (WGS84, UTM) beside it."""
     options = options or MapperOptions()
     start = time.perf_counter()
+    from photogram._kernels import warm_kernels
+
+    warm_kernels(("mapping",))  # nothing to do when the kernel cache is complete
     if image_dir is None:  # the folder the features stage read, when it recorded one
         record = workspace.stage_record("features") or {}
         image_dir = (record.get("info") or {}).get("image_dir")
