@@ -196,3 +196,25 @@ def test_thermal_report_opens_in_chromium(calibrated, tmp_path):
         assert not console_errors(driver), console_errors(driver)
     finally:
         driver.quit()
+
+
+def test_georegistered_to_surveyed_control_points(calibrated):
+    """The model georegistered to P1-P6 through the GCP reader (Metashape markers export) and
+    photogram.georef.georegister_to_gcps: leave-one-out check-point errors in metres, the model then in
+    the survey frame. (This shares the module's workspace; it had reconstructed the JPEGs on its own.)"""
+    import copy
+
+    from photogram.georef import georegister_to_gcps, read_gcp_file
+
+    _root, models, _, _, _ = calibrated
+    rec = copy.deepcopy(max(models, key=lambda m: len(m.registered_image_ids())))
+    gcps = read_gcp_file(CAMERAS_XML)
+    assert sorted(gcps.references) == [f"P{k}" for k in range(1, 7)]
+    sim, check = georegister_to_gcps(rec, gcps)
+    print(f"\nThermitage DUNR georegistered to P1-P6 (scale {sim.scale:.4g} m per model unit)\n{check.table()}")
+    assert check.labels == [f"P{k}" for k in range(1, 7)]
+    assert check.loo_rmse < 0.08  # metres; the façade spans 8 m, the TIR ground sample ~1.5 cm
+    assert np.all(check.loo_norm < 0.15)
+    np.testing.assert_allclose(sim.apply(check.model_xyz), check.survey_xyz, atol=0.1)
+    moved = control_point_errors(rec, gcps.references, gcps.measurements)  # the model is in the survey frame now
+    np.testing.assert_allclose(moved.model_xyz, check.survey_xyz, atol=0.1)

@@ -135,7 +135,7 @@ def test_evaluation_goes_when_the_model_it_describes_goes(project, tmp_path, cap
 
 
 def test_another_folder_is_refused_unless_overwrite(project, tmp_path, capsys) -> None:
-    images, camera, workspace = project
+    images, _camera, workspace = project
     ws = _copy(workspace, tmp_path / "ws")
     other = tmp_path / "other"
     _views(other, ["w0.png", "w1.png", "w2.png", "w3.png"], seed=7)
@@ -178,7 +178,7 @@ def test_removed_image_leaves_the_database_and_the_model(project, tmp_path, capl
 
 
 def test_stage_commands_refuse_a_folder_that_is_not_a_workspace(project, tmp_path, capsys) -> None:
-    _, _, workspace = project
+    _, _, _workspace = project
     missing = tmp_path / "mistyped"
     for command in (["match", str(missing)], ["map", str(missing)]):
         assert main(command) == 1
@@ -292,7 +292,7 @@ def test_internal_errors_are_one_line_and_debug_shows_the_traceback(tmp_path, ca
 
 
 def test_a_second_ctrl_c_stops_at_once_without_a_traceback(project, tmp_path) -> None:
-    images, camera, _ = project
+    _images, camera, _ = project
     many = tmp_path / "images"
     _views(many, [f"v{k:02d}.png" for k in range(12)], spread=0.5)
     run = subprocess.Popen([sys.executable, "-m", "photogram.cli", "reconstruct", str(many), "-o", str(tmp_path / "ws"),

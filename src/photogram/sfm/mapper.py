@@ -140,6 +140,7 @@ class IncrementalMapper:
         self.attempts: dict[int, RegistrationAttempt] = {}
         self.deregistered: dict[int, int] = {}
         self.initial_pair: tuple[int, int] | None = None
+        self.by_pnp: set[int] = set()  # images this mapper registered by PnP (the ones it re-checks)
 
     # ------------------------------------------------------------------ tracks and points
 
@@ -312,6 +313,7 @@ class IncrementalMapper:
             return self._failed(attempt)
         image.cam_from_world = result.cam_from_world
         self.order.append(image_id)
+        self.by_pnp.add(image_id)
         for kp in keypoints[result.inlier_mask]:  # extends the points' tracks into this image
             pid = int(pids[kp])
             point = self.rec.points3d[pid]
@@ -351,19 +353,22 @@ class IncrementalMapper:
             self.delete_point(pid)
         image.cam_from_world = None
         self.order.remove(image_id)
+        self.by_pnp.discard(image_id)
         self.deregistered[image_id] = self.deregistered.get(image_id, 0) + 1
         self.attempts[image_id] = RegistrationAttempt(image_id, False, reason=f"de-registered: {reason}")
         logger.info("image %d de-registered: %s", image_id, reason)
 
     def check_registrations(self) -> list[int]:
-        """After a global adjustment: de-register images that kept fewer than
-        ``abs_pose_min_num_inliers_weak`` observations, or that are weakly supported (fewer than
-        ``abs_pose_pair_check_max_inliers``) and contradict every one of two or more verified pairs.
-        The initial pair stays. Returns the de-registered images."""
+        """After a global adjustment: de-register the images registered here by PnP that kept fewer than
+        ``abs_pose_min_num_inliers_weak`` observations (their pose no longer explains their points), or
+        that are weakly supported (fewer than ``abs_pose_pair_check_max_inliers``) and contradict every
+        one of two or more verified pairs. Images the model started from (the initial pair, an upgraded
+        or merged model's images) are not checked: they gain points as the model grows. Returns the
+        de-registered images."""
         options = self.options
         out = []
         for image_id in list(self.order):
-            if self.initial_pair and image_id in self.initial_pair:
+            if image_id not in self.by_pnp:
                 continue
             image = self.rec.images[image_id]
             observations = image.num_points3d
@@ -528,6 +533,8 @@ class IncrementalMapper:
             if not image.registered:
                 image.cam_from_world = mine_from_theirs.transform_pose(other.rec.images[image_id].cam_from_world)
                 self.order.append(image_id)
+                if image_id in other.by_pnp:
+                    self.by_pnp.add(image_id)
                 self.attempts.pop(image_id, None)
         for track in np.flatnonzero((other.track_point != INVALID_POINT3D_ID)
                                     & (self.track_point == INVALID_POINT3D_ID)):
