@@ -140,7 +140,7 @@ def run_reconstruction_demo(workspace: str | None = None, num_views: int = 10, s
         pose = look_at(center, np.array([0.2, 0.6, 2.0]))
         name = f"view_{k:02d}.png"
         cv2.imwrite(str(images / name), render(patches, camera, pose))
-        truth[name] = GroundTruthCamera(pose, camera.focal_length)
+        truth[name] = GroundTruthCamera(pose, camera.focal_length, camera.width, camera.height)
     camera_file = root / "camera.txt"
     camera_file.write_text("1 PINHOLE 800 600 650 650 400 300\n")
     seconds = {}
