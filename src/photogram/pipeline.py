@@ -690,8 +690,7 @@ def _write_refused_evidence(workspace: Workspace, report) -> None:
     if check is None:
         path.unlink(missing_ok=True)
         return
-    atomic_write_json(path, {"title": "Evidence refused before and during mapping", "pairs": check.summary(),
-                             "cycle check": check.lines(),
+    atomic_write_json(path, {"title": "Evidence refused before and during mapping", "cycle check": check.lines(),
                              "merges": list(getattr(report, "merges", [])) or ["no models merged"]})
 
 
