@@ -55,46 +55,9 @@ def _child_photogram(images: str, camera: str, out: str, max_size: int) -> dict:
 
 
 def _child_colmap(images: str, camera: str, out: str, max_size: int) -> dict:
-    import pycolmap
+    from colmap_peer import run_colmap_known_camera
 
-    from photogram.io.camera_files import read_camera_file
-    from photogram.io.images import image_size, list_images
-
-    first = list_images(images)[0]
-    width, height = image_size(first)
-    cam = read_camera_file(camera, width, height)
-    database = Path(out) / "database.db"
-    Path(out).mkdir(parents=True, exist_ok=True)
-    reader = pycolmap.ImageReaderOptions()
-    reader.camera_model = cam.model
-    reader.camera_params = ",".join(f"{p:.10g}" for p in cam.params)
-    extraction = pycolmap.FeatureExtractionOptions()
-    extraction.max_image_size = max_size
-    extraction.num_threads = 2
-    times = {}
-    start = time.perf_counter()
-    pycolmap.extract_features(database, images, camera_mode=pycolmap.CameraMode.SINGLE, reader_options=reader,
-                              extraction_options=extraction, device=pycolmap.Device.cpu)
-    times["features"] = time.perf_counter() - start
-    start = time.perf_counter()
-    pycolmap.match_exhaustive(database, device=pycolmap.Device.cpu)
-    times["matching"] = time.perf_counter() - start
-    options = pycolmap.IncrementalPipelineOptions()
-    options.ba_refine_focal_length = False
-    options.ba_refine_extra_params = False
-    options.ba_refine_principal_point = False
-    options.mapper.abs_pose_refine_focal_length = False
-    options.mapper.abs_pose_refine_extra_params = False
-    options.num_threads = 2
-    start = time.perf_counter()
-    recs = pycolmap.incremental_mapping(database, images, Path(out) / "sparse", options)
-    times["mapping"] = time.perf_counter() - start
-    best = max(recs.values(), key=lambda r: r.num_reg_images()) if recs else None
-    model = Path(out) / "model0"
-    if best is not None:
-        model.mkdir(exist_ok=True)
-        best.write_binary(str(model))
-    return {"times": times, "model": str(model), "num_models": len(recs)}
+    return run_colmap_known_camera(images, camera, out, max_size)
 
 
 def _run_child(kind: str, images: Path, camera: Path, out: Path, max_size: int) -> dict:

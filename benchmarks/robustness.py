@@ -189,52 +189,10 @@ def _child_photogram(images: str, camera: str, out: str, opts: dict) -> dict:
 
 
 def _child_colmap(images: str, camera: str, out: str, opts: dict) -> dict:
-    import pycolmap
+    from colmap_peer import run_colmap_known_camera
 
-    from photogram.io.camera_files import read_camera_file
-    from photogram.io.images import image_size, list_images
-
-    width, height = image_size(list_images(images)[0])
-    cam = read_camera_file(camera, width, height)
-    database = Path(out) / "database.db"
-    Path(out).mkdir(parents=True, exist_ok=True)
-    reader = pycolmap.ImageReaderOptions()
-    reader.camera_model = cam.model
-    reader.camera_params = ",".join(f"{p:.10g}" for p in cam.params)
-    extraction = pycolmap.FeatureExtractionOptions()
-    extraction.max_image_size = opts["max_image_size"]
-    extraction.num_threads = 2
-    extraction.sift.max_num_features = opts["max_features"]
-    extraction.sift.domain_size_pooling = opts["dsp"]
-    matching = pycolmap.FeatureMatchingOptions()
-    matching.guided_matching = opts["guided"]
-    matching.num_threads = 2
-    times = {}
-    start = time.perf_counter()
-    pycolmap.extract_features(database, images, camera_mode=pycolmap.CameraMode.SINGLE, reader_options=reader,
-                              extraction_options=extraction, device=pycolmap.Device.cpu)
-    times["features"] = time.perf_counter() - start
-    start = time.perf_counter()
-    pycolmap.match_exhaustive(database, matching_options=matching, device=pycolmap.Device.cpu)
-    times["matching"] = time.perf_counter() - start
-    options = pycolmap.IncrementalPipelineOptions()
-    options.ba_refine_focal_length = False
-    options.ba_refine_extra_params = False
-    options.ba_refine_principal_point = False
-    options.mapper.abs_pose_refine_focal_length = False
-    options.mapper.abs_pose_refine_extra_params = False
-    options.num_threads = 2
-    sparse = Path(out) / "sparse"
-    sparse.mkdir(exist_ok=True)
-    start = time.perf_counter()
-    recs = pycolmap.incremental_mapping(database, images, sparse, options)
-    times["mapping"] = time.perf_counter() - start
-    best = max(recs.values(), key=lambda r: r.num_reg_images()) if recs else None
-    model = Path(out) / "model0"
-    if best is not None:
-        model.mkdir(exist_ok=True)
-        best.write_binary(str(model))
-    return {"times": times, "model": str(model) if best is not None else None, "num_models": len(recs)}
+    return run_colmap_known_camera(images, camera, out, opts["max_image_size"], opts["max_features"], opts["dsp"],
+                                   opts["guided"])
 
 
 def run_engine(kind: str, images: Path, camera: Path, out: Path, opts: dict, reuse: bool) -> dict:
