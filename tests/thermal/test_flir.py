@@ -1,6 +1,6 @@
 """FLIR radiometric JPEGs: APP1 segments, FFF records, raw → °C, on public samples and built files.
 
-Real samples (tests/thermal/fixtures/README.md): an SC660 R-JPEG (raw little-endian array in 10 APP1
+Real samples (tests/fixtures/flir/README.md): an SC660 R-JPEG (raw little-endian array in 10 APP1
 segments) checked against ExifTool's reading and flyr; ExifTool's FLIR i7 test image (real
 CameraInfo, a placeholder raw image). Files built here with the documented layout cover the PNG
 raw image, big/little-endian data, shuffled segments, a record directory after the records (which
@@ -30,7 +30,7 @@ from photogram.thermal.flir import (
 )
 from photogram.thermal.radiometric import RadiometricCalibration, read_radiometric
 
-FIXTURES = Path(__file__).parent / "fixtures"
+FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "flir"
 SC660 = FIXTURES / "thermimage_IR_2412.jpg"
 I7 = FIXTURES / "exiftool_FLIR.jpg"
 DUO_PRO_R = FIXTURES / "flirpy_duo_pro_r_frame.fff"
@@ -140,7 +140,7 @@ def test_sc660_sample_matches_exiftool_and_is_plausible():
     thermo = read_flir(SC660)
     assert thermo is not None and thermo.raw_format == "raw little-endian"
     raw = thermo.raw
-    # ExifTool's RawThermalImage of this file (fixtures/README.md)
+    # ExifTool's RawThermalImage of this file (tests/fixtures/flir/README.md)
     assert raw.shape == (480, 640) and raw.dtype == np.uint16
     assert (raw.min(), raw.max(), int(raw.astype(np.int64).sum()), raw[240, 320]) == (17917, 20218, 5805881680,
                                                                                        18426)
