@@ -1,7 +1,7 @@
 """The COLMAP peer of the benchmarks, in one place: pycolmap's SIFT (CPU), exhaustive matching and
 incremental mapping with the camera known and held fixed, as photogram runs with ``--camera``.
 
-Used by ``pipeline.py`` and ``robustness.py`` (each runs it in a child process).
+Used by ``pipeline.py``, ``robustness.py`` and ``uncalibrated.py`` (each runs it in a child process).
 """
 
 from __future__ import annotations
@@ -29,20 +29,40 @@ def run_colmap_known_camera(images: str, camera: str, out: str, max_image_size: 
 
     width, height = image_size(list_images(images)[0])
     cam = read_camera_file(camera, width, height)
-    database = Path(out) / "database.db"
-    Path(out).mkdir(parents=True, exist_ok=True)
     reader = pycolmap.ImageReaderOptions()
     reader.camera_model = cam.model
     reader.camera_params = ",".join(f"{p:.10g}" for p in cam.params)
     extraction = pycolmap.FeatureExtractionOptions()
     extraction.max_image_size = max_image_size
-    extraction.num_threads = 2
     if max_features is not None:
         extraction.sift.max_num_features = max_features
     extraction.sift.domain_size_pooling = dsp
     matching = pycolmap.FeatureMatchingOptions()
     matching.guided_matching = guided
-    matching.num_threads = 2
+    options = pycolmap.IncrementalPipelineOptions()
+    options.ba_refine_focal_length = False
+    options.ba_refine_extra_params = False
+    options.ba_refine_principal_point = False
+    options.mapper.abs_pose_refine_focal_length = False
+    options.mapper.abs_pose_refine_extra_params = False
+    return run_colmap(images, out, reader, extraction, matching, options)
+
+
+def run_colmap(images: str, out: str, reader, extraction, matching, mapping) -> dict:
+    """pycolmap's extraction, exhaustive matching and incremental mapping of ``images`` into ``out``
+    (database.db, sparse/, model0/ = the largest model), each on the CPU with 2 threads.
+
+    Args:
+        reader, extraction, matching, mapping: pycolmap ``ImageReaderOptions``,
+            ``FeatureExtractionOptions``, ``FeatureMatchingOptions``, ``IncrementalPipelineOptions``.
+    Returns:
+        as :func:`run_colmap_known_camera`.
+    """
+    import pycolmap
+
+    database = Path(out) / "database.db"
+    Path(out).mkdir(parents=True, exist_ok=True)
+    extraction.num_threads = matching.num_threads = mapping.num_threads = 2
     times = {}
     start = time.perf_counter()
     pycolmap.extract_features(database, images, camera_mode=pycolmap.CameraMode.SINGLE, reader_options=reader,
@@ -51,17 +71,10 @@ def run_colmap_known_camera(images: str, camera: str, out: str, max_image_size: 
     start = time.perf_counter()
     pycolmap.match_exhaustive(database, matching_options=matching, device=pycolmap.Device.cpu)
     times["matching"] = time.perf_counter() - start
-    options = pycolmap.IncrementalPipelineOptions()
-    options.ba_refine_focal_length = False
-    options.ba_refine_extra_params = False
-    options.ba_refine_principal_point = False
-    options.mapper.abs_pose_refine_focal_length = False
-    options.mapper.abs_pose_refine_extra_params = False
-    options.num_threads = 2
     sparse = Path(out) / "sparse"
     sparse.mkdir(exist_ok=True)
     start = time.perf_counter()
-    recs = pycolmap.incremental_mapping(database, images, sparse, options)
+    recs = pycolmap.incremental_mapping(database, images, sparse, mapping)
     times["mapping"] = time.perf_counter() - start
     best = max(recs.values(), key=lambda r: r.num_reg_images()) if recs else None
     model = Path(out) / "model0"

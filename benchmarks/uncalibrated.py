@@ -56,32 +56,16 @@ def _child_photogram(images: str, out: str, max_size: int) -> dict:
 def _child_colmap(images: str, out: str, max_size: int) -> dict:
     import pycolmap
 
-    database = Path(out) / "database.db"
-    Path(out).mkdir(parents=True, exist_ok=True)
+    from colmap_peer import run_colmap
+
     reader = pycolmap.ImageReaderOptions()
     reader.camera_model = "SIMPLE_RADIAL"
     extraction = pycolmap.FeatureExtractionOptions()
     extraction.max_image_size = max_size
-    extraction.num_threads = 2
-    times = {}
-    start = time.perf_counter()
-    pycolmap.extract_features(database, images, camera_mode=pycolmap.CameraMode.SINGLE, reader_options=reader,
-                              extraction_options=extraction, device=pycolmap.Device.cpu)
-    times["features"] = time.perf_counter() - start
-    start = time.perf_counter()
-    pycolmap.match_exhaustive(database, device=pycolmap.Device.cpu)
-    times["matching"] = time.perf_counter() - start
-    options = pycolmap.IncrementalPipelineOptions()  # focal length and extra parameters refined (defaults)
-    options.num_threads = 2
-    start = time.perf_counter()
-    recs = pycolmap.incremental_mapping(database, images, Path(out) / "sparse", options)
-    times["mapping"] = time.perf_counter() - start
-    best = max(recs.values(), key=lambda r: r.num_reg_images()) if recs else None
-    model = Path(out) / "model0"
-    if best is not None:
-        model.mkdir(exist_ok=True)
-        best.write_binary(str(model))
-    return {"times": times, "model": str(model), "num_models": len(recs), "report": []}
+    # focal length and extra parameters refined (the defaults)
+    result = run_colmap(images, out, reader, extraction, pycolmap.FeatureMatchingOptions(),
+                        pycolmap.IncrementalPipelineOptions())
+    return {**result, "model": str(Path(out) / "model0"), "report": []}
 
 
 def _run_child(kind: str, images: Path, out: Path, max_size: int) -> dict:
