@@ -124,8 +124,8 @@ def test_weak_registration_needs_the_pairs_to_agree() -> None:
     assert mapper.attempts[6].reason.startswith("a weakly supported pose that its verified pairs do not confirm")
 
 
-@pytest.mark.parametrize("seed", [0, 3])
-def test_two_models_sharing_images_merge_into_one(seed) -> None:
+def _two_overlapping_models(seed: int):
+    """(scene, a model of views 1-5, a model of views 3-7) of one 7-view scene: three views in common."""
     scene, geometries, make = _mapper(seed, num_views=7)
     rng = np.random.default_rng(0)
     first, second = make(), make()
@@ -133,6 +133,12 @@ def test_two_models_sharing_images_merge_into_one(seed) -> None:
     first.grow({1, 2, 3, 4, 5}, rng)
     assert second.initialize((5, 6), geometries[(5, 6)])
     second.grow({3, 4, 5, 6, 7}, rng)
+    return scene, first, second
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_two_models_sharing_images_merge_into_one(seed) -> None:
+    scene, first, second = _two_overlapping_models(seed)
     assert set(first.order) == {1, 2, 3, 4, 5} and set(second.order) == {3, 4, 5, 6, 7}
     assert first.merge(second)
     rec = first.rec
@@ -144,13 +150,7 @@ def test_two_models_sharing_images_merge_into_one(seed) -> None:
 
 
 def test_models_that_disagree_are_not_merged() -> None:
-    _scene, geometries, make = _mapper(0, num_views=7)
-    rng = np.random.default_rng(0)
-    first, second = make(), make()
-    assert first.initialize((1, 2), geometries[(1, 2)])
-    first.grow({1, 2, 3, 4, 5}, rng)
-    assert second.initialize((5, 6), geometries[(5, 6)])
-    second.grow({3, 4, 5, 6, 7}, rng)
+    _scene, first, second = _two_overlapping_models(0)
     flip = Rigid3.from_rotvec(np.array([0.0, 0.0, np.pi]), np.zeros(3))
     second.rec.images[4].cam_from_world = flip * second.rec.images[4].cam_from_world  # one common view wrong
     assert not first.merge(second)
