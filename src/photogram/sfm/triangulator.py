@@ -168,6 +168,12 @@ def complete_tracks(rec: Reconstruction, tracks: Tracks, track_point: np.ndarray
         the number of observations added.
     """
     with_point = np.flatnonzero(track_point != INVALID_POINT3D_ID)
+    if image_ids is not None:  # only the tracks through these images (after a registration: one image's)
+        index = {int(i): k for k, i in enumerate(tracks.image_ids)}
+        own = [tracks.track_of[tracks.keypoint_offset[index[int(i)]]:tracks.keypoint_offset[index[int(i)] + 1]]
+               for i in image_ids if int(i) in index]
+        own = np.unique(np.concatenate(own)) if own else np.zeros(0, np.int64)
+        with_point = np.intersect1d(with_point, own[own >= 0], assume_unique=True)
     if with_point.size == 0:
         return 0
     starts, stops = tracks.track_ptr[with_point], tracks.track_ptr[with_point + 1]
