@@ -56,24 +56,16 @@ def _paths():
 def _reconstruct(images: Path, workspace: Path, cli_args: list[str]):
     """The stages of ``photogram reconstruct IMAGES -o WORKSPACE <cli_args>`` (same configs, so a
     workspace made by the command is reused), returning (models, mapping report, seconds per stage)."""
-    from photogram.cli import _configs, build_parser
+    from photogram.cli import build_parser
+    from photogram.commands.pipeline_options import config_from_args
     from photogram.io.workspace import Workspace
-    from photogram.pipeline import mapping_route, run_features, run_mapping, run_matching
+    from photogram.pipeline import reconstruct
 
     args = build_parser().parse_args(["reconstruct", str(images), "-o", str(workspace), *cli_args])
-    features, matching, mapper = _configs(args)
-    seconds = {}
+    config = config_from_args(args).override({"report": False})
     with Workspace(workspace) as ws:
-        start = time.perf_counter()
-        run_features(ws, images, features)
-        seconds["features"] = time.perf_counter() - start
-        start = time.perf_counter()
-        run_matching(ws, matching)
-        seconds["matching"] = time.perf_counter() - start
-        start = time.perf_counter()
-        _, route_mapper = mapping_route(ws, args.intrinsics, args.camera)
-        models, report = run_mapping(ws, mapper, image_dir=images, mapper=route_mapper)
-        seconds["mapping"] = time.perf_counter() - start
+        result = reconstruct(images, ws, config)
+        models, report, seconds = result.models, result.mapping, result.seconds
         db = ws.db
         counts = [db.num_keypoints(i) for i in db.image_ids()]
         from photogram.scene.two_view_geometry import TwoViewConfiguration

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from photogram.cli import _configs, build_parser
+from photogram.cli import build_parser
+from photogram.commands.pipeline_options import config_from_args
 from photogram.sfm.incremental import MapperOptions
 
 
 def _mapper(*options: str) -> MapperOptions:
     args = build_parser().parse_args(["reconstruct", "IMAGES", "-o", "WS", *options])
-    return _configs(args)[2]
+    return config_from_args(args).mapper_options()
 
 
 def test_mapper_defaults_and_switches() -> None:

@@ -19,13 +19,14 @@ from pathlib import Path
 import numpy as np
 
 from photogram.camera import Camera, camera_model
+from photogram.config import FeatureConfig, MatchConfig
 from photogram.executor import Executor, resolve_executor
 from photogram.features.guided import guided_matches
-from photogram.features.harris import HarrisOptions, extract_harris
-from photogram.features.matching import MatchingOptions, match_descriptors
-from photogram.features.sift import SiftOptions, extract_sift
+from photogram.features.harris import extract_harris
+from photogram.features.matching import match_descriptors
+from photogram.features.sift import extract_sift
 from photogram.geometry.relative_pose import fundamental_from_relative_pose
-from photogram.geometry.two_view import TwoViewGeometryOptions, estimate_two_view_geometry, ideal_pixels
+from photogram.geometry.two_view import estimate_two_view_geometry, ideal_pixels
 from photogram.io.camera_files import read_camera_file
 from photogram.io.images import (
     ImageReadError,
@@ -40,67 +41,8 @@ from photogram.progress import progress
 from photogram.scene.reconstruction import Image, Reconstruction
 from photogram.scene.two_view_geometry import TwoViewConfiguration
 from photogram.sfm.incremental import MapperOptions, MappingReport, incremental_mapping
-from photogram.thermal.preprocess import PreprocessOptions
 
 logger = logging.getLogger(__name__)
-
-
-@dataclass(frozen=True)
-class FeatureConfig:
-    """Feature extraction and camera set-up.
-
-    Attributes:
-        sift: detector and descriptor options (``max_image_size`` is the detection size).
-        detector: "sift" (DoG + SIFT), "harris" (Harris corners + SIFT descriptors, see ``harris``) or
-            "liop" (DoG keypoints + LIOP descriptors, :mod:`photogram.features.liop`; ``sift`` sets the
-            detection size and count).
-        camera_file: known intrinsics for every image (COLMAP cameras.txt line, OpenCV YAML, K file...).
-        camera_model: model of cameras seeded from EXIF when no camera file is given.
-        single_camera: one camera for all images of the same size (else one per image).
-        num_workers: extraction processes (0: one per CPU core; 1: in this process).
-        thermal: thermal images: detection runs on the 8-bit image these options make
-            (:func:`photogram.thermal.preprocess.preprocess_for_detection`; the files are never changed),
-            nearly uniform images are skipped with a warning, and mixed bit depths are an error. None: off.
-    """
-
-    sift: SiftOptions = field(default_factory=SiftOptions)
-    detector: str = "sift"
-    harris: HarrisOptions = field(default_factory=HarrisOptions)
-    camera_file: str | None = None
-    camera_model: str = "SIMPLE_RADIAL"
-    single_camera: bool = True
-    num_workers: int = 0
-    thermal: PreprocessOptions | None = None
-
-
-@dataclass(frozen=True)
-class MatchConfig:
-    """Pair selection, matching and verification.
-
-    Attributes:
-        pairs: "exhaustive", "sequential", "file", "gps:K[:R]" (K nearest by GPS, within R metres),
-            "retrieval:K" (K most similar by visual words), or a "+"-joined union (:func:`image_pairs`).
-        sequential_window: with "sequential", each image is matched with the next this many.
-        pairs_file: with "file", a text file of image-name pairs, one pair per line (COLMAP's
-            match_list format: ``name1 name2``; ``#`` comments).
-        num_workers: processes matching and verifying pairs (0: one per CPU core; 1: in process).
-        guided: after verification, search the unmatched keypoints again inside the epipolar band
-            (``guided_max_error`` pixels) of the pair's E or F, and add those matches to the inliers.
-        matching: ratio test, mutual check.
-        verification: two-view geometry options.
-        seed: RANSAC seed; each pair draws from its own generator seeded by (seed, id1, id2), so the
-            result of a pair does not depend on the order or the process it ran in.
-    """
-
-    pairs: str = "exhaustive"
-    sequential_window: int = 10
-    pairs_file: str | None = None
-    matching: MatchingOptions = field(default_factory=MatchingOptions)
-    verification: TwoViewGeometryOptions = field(default_factory=lambda: TwoViewGeometryOptions(max_error=4.0))
-    num_workers: int = 0
-    guided: bool = False
-    guided_max_error: float = 2.0
-    seed: int = 0
 
 
 @dataclass
@@ -707,3 +649,92 @@ def mapping_route(workspace: Workspace, intrinsics: str = "auto", camera_file: s
                 "length, refined by bundle adjustment", "unknown": "projective reconstruction, auto-calibration, "
                 "self-calibrating bundle adjustment"}[route])
     return route, (uncalibrated_mapper(db.all_matches()) if route == "unknown" else None)
+
+
+@dataclass
+class ReconstructResult:
+    """What :func:`reconstruct` did, stage by stage.
+
+    Attributes:
+        models: the sparse models written to ``sparse/<k>``, largest first.
+        mapping: the mapping report (registered images, why the others were not).
+        features, matching: the reports of those stages.
+        route: the intrinsics route ("known", "exif" or "unknown").
+        thermal: the thermal stage's document (``reports/thermal.json``) or None when it did not run.
+        dense: the dense stage's :class:`photogram.dense.pipeline.DenseReport` or None.
+        report_path: the HTML report written, or None; ``report_error`` why none was written.
+        seconds: wall time per stage.
+    """
+
+    models: list[Reconstruction]
+    mapping: MappingReport
+    features: StageReport
+    matching: StageReport
+    route: str
+    thermal: dict | None = None
+    dense: object | None = None
+    report_path: Path | None = None
+    report_error: str | None = None
+    seconds: dict[str, float] = field(default_factory=dict)
+
+
+def reconstruct(images: str | Path, workspace: Workspace, config=None, overwrite: bool = False) -> ReconstructResult:
+    """Every stage of ``photogram reconstruct``, in order, on the folder ``images`` into ``workspace``.
+
+    The order is decided here: features → matching → mapping (the intrinsics route of
+    ``config.mapping.intrinsics``) → thermal (when ``config.features.thermal`` is set) → dense (when
+    ``config.dense.enabled``) → report (when ``config.report``). The resolved config is saved first as
+    ``WORKSPACE/config.yaml``. Every stage skips the work it already did with the same config, so a
+    re-run resumes and a second run with the same config does no work.
+
+    Args:
+        images: folder of images.
+        workspace: an open :class:`Workspace`.
+        config: a :class:`photogram.config.PipelineConfig` (default: the defaults).
+        overwrite: the workspace belongs to another image folder: empty it first.
+    Returns:
+        :class:`ReconstructResult`.
+    """
+    from photogram.config import PipelineConfig, save_config
+
+    config = config if config is not None else PipelineConfig()
+    save_config(workspace.root, config)
+    seconds: dict[str, float] = {}
+    start = time.perf_counter()
+    features = run_features(workspace, images, config.features, gps_accuracy=config.georeferencing.gps_accuracy,
+                            overwrite=overwrite)
+    seconds["features"] = time.perf_counter() - start
+    start = time.perf_counter()
+    matching = run_matching(workspace, config.matching)
+    seconds["matching"] = time.perf_counter() - start
+    start = time.perf_counter()
+    route, route_mapper = mapping_route(workspace, config.mapping.intrinsics, config.features.camera_file)
+    models, mapping = run_mapping(workspace, config.mapper_options(), image_dir=images, mapper=route_mapper,
+                                  gps_priors=config.georeferencing.gps_priors)
+    seconds["mapping"] = time.perf_counter() - start
+    result = ReconstructResult(models, mapping, features, matching, route, seconds=seconds)
+    if config.thermal_enabled and models:  # per-point temperatures, reports/thermal.json
+        from photogram.thermal.radiometric import RadiometricCalibration
+        from photogram.thermal.stage import run_thermal
+
+        start = time.perf_counter()
+        linear = config.thermal.linear
+        _, result.thermal = run_thermal(workspace, images, models,
+                                        RadiometricCalibration.linear(*linear) if linear else None,
+                                        config.features.thermal, features.failed)
+        seconds["thermal"] = time.perf_counter() - start
+    if config.dense.enabled and models:  # depth maps, fused points, mesh of one model
+        from photogram.dense.pipeline import run_dense
+
+        start = time.perf_counter()
+        result.dense = run_dense(workspace.root, config.dense.options, config.dense.model, images)
+        seconds["dense"] = time.perf_counter() - start
+    if config.report:
+        from photogram.report import write_report
+
+        try:
+            result.report_path = Path(write_report(workspace.root, image_dir=images))
+        except (OSError, ValueError) as err:  # the model is written; a failed report loses nothing
+            result.report_error = str(err)
+            logger.warning("no report: %s", err)
+    return result

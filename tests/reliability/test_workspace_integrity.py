@@ -262,10 +262,11 @@ def test_numeric_options_are_checked_before_any_work(tmp_path, capsys, options, 
 
 
 def test_max_image_size_zero_means_full_size_and_help_says_so(capsys) -> None:
-    from photogram.cli import _configs, build_parser
+    from photogram.cli import build_parser
+    from photogram.commands.pipeline_options import config_from_args
 
     args = build_parser().parse_args(["reconstruct", "IMAGES", "-o", "WS", "--max-image-size", "0"])
-    assert _configs(args)[0].sift.max_image_size == 0
+    assert config_from_args(args).features.sift.max_image_size == 0
     with pytest.raises(SystemExit):
         main(["reconstruct", "--help"])
     assert "0: full size" in capsys.readouterr().out

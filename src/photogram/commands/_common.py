@@ -1,4 +1,5 @@
-"""Shared helpers of the sub-commands: argparse types that validate numbers and paths at parse time.
+"""Shared helpers of the sub-commands: argparse types that validate numbers and paths at parse time, the
+log set-up (:func:`setup_logging`) and the model summary (:func:`print_models`).
 
 Every helper here is an argparse ``type=`` callable (or a factory of one): it takes the option's text
 and returns the parsed value, or raises :class:`argparse.ArgumentTypeError` with a message that argparse
@@ -27,6 +28,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 __all__ = [
+    "existing_file",
     "existing_folder",
     "float_range",
     "image_output_path",
@@ -35,9 +37,12 @@ __all__ = [
     "nonnegative_float",
     "nonnegative_int",
     "output_file",
+    "pair_spec",
     "port_number",
     "positive_float",
     "positive_int",
+    "print_models",
+    "setup_logging",
     "supported_image_extensions",
     "unit_interval_float",
 ]
@@ -229,3 +234,75 @@ def existing_folder(text: str) -> str:
     if not path.is_dir():
         raise argparse.ArgumentTypeError(f"{text}: {'not a folder' if path.exists() else 'no such folder'}")
     return text
+
+
+def existing_file(text: str) -> str:
+    """argparse type: a file that must exist (a pairs list, a config file). Returns the text."""
+    path = Path(text)
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(f"{text}: {'not a file' if path.exists() else 'no such file'}")
+    return text
+
+
+def pair_spec(text: str) -> str:
+    """argparse type: a pair pattern (:func:`photogram.features.pairs.parse_pair_spec`). Returns the text."""
+    from photogram.features.pairs import parse_pair_spec
+
+    try:
+        parse_pair_spec(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+    return text
+
+
+def setup_logging(args: argparse.Namespace, workspace: str | None = None) -> None:
+    """Terminal log (INFO, DEBUG with --verbose, none with --quiet) and, for a workspace, every message at
+    DEBUG level appended to ``WORKSPACE/logs/photogram.log``."""
+    import logging
+    import sys
+
+    from photogram.progress import set_progress
+
+    root = logging.getLogger()
+    root.setLevel(logging.DEBUG)
+    for old in [h for h in root.handlers if h.name in ("photogram-console", "photogram-file")]:
+        root.removeHandler(old)  # main() may run several times in one process (tests)
+        old.close()
+    if getattr(args, "quiet", False):
+        set_progress(False)
+    else:
+        console = logging.StreamHandler()
+        console.name = "photogram-console"
+        console.setLevel(logging.DEBUG if getattr(args, "verbose", False) else logging.INFO)
+        console.setFormatter(logging.Formatter("%(message)s"))
+        root.addHandler(console)
+    if workspace is not None:
+        logs = Path(workspace) / "logs"
+        try:
+            logs.mkdir(parents=True, exist_ok=True)
+            handler = logging.FileHandler(logs / "photogram.log", encoding="utf-8")
+        except OSError as err:  # a read-only workspace still runs, without its log file
+            print(f"photogram: warning: no log file in {logs}: {err}", file=sys.stderr)
+            return
+        handler.name = "photogram-file"
+        handler.setLevel(logging.DEBUG)
+        handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+        root.addHandler(handler)
+        logging.getLogger("photogram").debug("photogram %s", " ".join(sys.argv[1:]) or args.command)
+    for noisy in ("numba", "matplotlib", "PIL"):
+        logging.getLogger(noisy).setLevel(logging.WARNING)
+
+
+def print_models(models, mapping, where, names: dict[int, str] | None = None) -> None:
+    """The final summary table: one row per model, then the unregistered images with the reason."""
+    total = len(mapping.registered) + len(mapping.unregistered_reasons)
+    print(f"\nphotogram: {len(models)} model(s) in {where}/sparse")
+    if models:
+        print(f"  {'model':>5} {'images':>9} {'points':>8} {'observations':>12} {'track length':>12} "
+              f"{'reproj. error (px)':>18}")
+    for k, rec in enumerate(models):
+        print(f"  {k:>5} {len(rec.registered_image_ids()):>4}/{total:<4} {len(rec.points3d):>8} "
+              f"{rec.num_observations:>12} {rec.mean_track_length():>12.2f} {rec.mean_reprojection_error():>18.3f}")
+    names = names or {}
+    for image_id, reason in sorted(mapping.unregistered_reasons.items()):
+        print(f"  unregistered image {names.get(image_id, image_id)}: {reason}")

@@ -12,39 +12,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from photogram.commands._common import float_range, int_range, nonnegative_int, positive_int
+from photogram.commands._common import float_range, int_range, nonnegative_int, setup_logging
+from photogram.commands.pipeline_options import add_dense_options
 
-__all__ = ["add_dense_options", "dense_config", "register"]
-
-
-def add_dense_options(p: argparse.ArgumentParser) -> None:
-    """The options of the dense stage (shared with ``reconstruct --dense``)."""
-    g = p.add_argument_group("dense")
-    g.add_argument("--dense-size", type=int_range(16), default=1600,
-                   help="longest side of the depth maps (default 1600)")
-    g.add_argument("--dense-neighbours", type=positive_int, default=5, help="source views per depth map (default 5)")
-    g.add_argument("--dense-window", type=positive_int, default=3, help="NCC window half size (default 3: 7x7)")
-    g.add_argument("--min-consistent", type=positive_int, default=2,
-                   help="source views that must agree with a fused pixel (default 2)")
-    g.add_argument("--mesh-method", choices=("auto", "poisson", "sdf"), default="auto",
-                   help="auto (default): screened Poisson when Open3D is installed (photogram[mesh]), else sdf")
-    g.add_argument("--no-mesh", action="store_true", help="stop after the fused points")
-
-
-def dense_config(args: argparse.Namespace):
-    """The :class:`~photogram.dense.pipeline.DenseConfig` of the command-line options."""
-    from photogram.dense.fusion import FusionOptions
-    from photogram.dense.mesh import MeshOptions
-    from photogram.dense.neighbours import NeighbourOptions
-    from photogram.dense.pipeline import DenseConfig
-    from photogram.dense.planesweep import PlaneSweepOptions
-
-    return DenseConfig(max_image_size=args.dense_size,
-                       neighbours=NeighbourOptions(max_neighbours=args.dense_neighbours),
-                       sweep=PlaneSweepOptions(window_radius=args.dense_window),
-                       fusion=FusionOptions(min_consistent=args.min_consistent),
-                       mesh=MeshOptions(method=args.mesh_method), make_mesh=not args.no_mesh,
-                       num_workers=getattr(args, "workers", 0))
+__all__ = ["print_dense_report", "register"]
 
 
 def register(commands) -> None:
@@ -54,7 +25,8 @@ def register(commands) -> None:
     p.add_argument("workspace", metavar="WORKSPACE", help="a workspace with a sparse model")
     p.add_argument("--model", type=nonnegative_int, default=0, help="model index (default 0)")
     p.add_argument("--images", default=None, help="the image folder (default: the one the features stage recorded)")
-    p.add_argument("--workers", type=nonnegative_int, default=0, help="depth-map processes (default 0: one per core)")
+    p.add_argument("--workers", type=nonnegative_int, default=None,
+                   help="depth-map processes (default 0: one per core)")
     add_dense_options(p)
     p.add_argument("--quiet", action="store_true", help="no progress bars or log")
     p.add_argument("--verbose", action="store_true", help="debug log")
@@ -82,11 +54,14 @@ def print_dense_report(report, where) -> None:
 
 
 def _cmd_dense(args: argparse.Namespace) -> int:
-    from photogram.cli import _logging
+    from photogram.commands.pipeline_options import config_from_args
+    from photogram.config import PipelineConfig, read_workspace_config
     from photogram.dense.pipeline import run_dense
 
-    _logging(args)
-    report = run_dense(args.workspace, dense_config(args), args.model, args.images)
+    setup_logging(args)
+    saved = read_workspace_config(args.workspace) if Path(args.workspace).is_dir() else None
+    config = config_from_args(args, saved or PipelineConfig())
+    report = run_dense(args.workspace, config.dense.options, args.model, args.images)
     print_dense_report(report, f"{args.workspace}/dense/{args.model}")
     return 0 if report.num_points else 1
 

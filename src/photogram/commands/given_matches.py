@@ -47,14 +47,14 @@ def reconstruct_given_matches(args: argparse.Namespace) -> int:
             for image_id, reason in sorted(report.unregistered.items()):
                 print(f"  unregistered image {image_id}: {reason}")
             return 0 if final["images"] == len(given.image_names) else 1
-        import dataclasses
-
-        from photogram.cli import _configs, _print_models
+        from photogram.commands._common import print_models
+        from photogram.commands.pipeline_options import config_from_args
         from photogram.pipeline import run_mapping
 
         verify_given_matches(ws)
-        refine = bool(getattr(args, "refine_intrinsics", False))  # the given camera is known: fixed by default
-        mapper = dataclasses.replace(_configs(args)[2], refine_focal=refine, refine_extra=refine)
-        models, mapping = run_mapping(ws, mapper, image_dir=given.folder)
-    _print_models(models, mapping, args.output)
+        config = config_from_args(args)
+        if config.mapping.refine_intrinsics == "auto":  # the given camera is known: fixed by default
+            config = config.override({"mapping.refine_intrinsics": "fixed"})
+        models, mapping = run_mapping(ws, config.mapper_options(), image_dir=given.folder)
+    print_models(models, mapping, args.output)
     return 0 if models else 1

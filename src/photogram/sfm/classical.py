@@ -18,7 +18,7 @@ For known intrinsics and given (outlier-contaminated) matches (Hartley & Zisserm
 5. a final bundle adjustment of all poses and points (intrinsics fixed: they are known), outlier
    observations removed, and adjusted again.
 
-:class:`StageReport` holds, per image, the mean reprojection error (pixels) of the observations each
+:class:`ClassicalReport` holds, per image, the mean reprojection error (pixels) of the observations each
 step produced, right after the step: linear triangulation, nonlinear triangulation, linear PnP,
 nonlinear PnP and bundle adjustment (all observations of the final model).
 
@@ -63,7 +63,7 @@ __all__ = [
     "ClassicalOptions",
     "EightPointFundamentalEstimator",
     "LinearPnPEstimator",
-    "StageReport",
+    "ClassicalReport",
     "classical_reconstruction",
     "run_classical",
 ]
@@ -110,7 +110,7 @@ class ClassicalOptions:
 
 
 @dataclass
-class StageReport:
+class ClassicalReport:
     """What each step did.
 
     Attributes:
@@ -326,7 +326,7 @@ def _unique_pairs(m: np.ndarray) -> np.ndarray:
 
 
 def _fundamental_inliers(state: _State, matches: dict[tuple[int, int], np.ndarray], options: ClassicalOptions,
-                         rng: np.random.Generator, report: StageReport) -> None:
+                         rng: np.random.Generator, report: ClassicalReport) -> None:
     ransac_options = RansacOptions(max_error=options.f_max_error, confidence=0.9999, min_iterations=200,
                                    max_iterations=options.ransac_iterations)
     for (a, b), m in sorted(matches.items()):
@@ -390,7 +390,7 @@ def _essential(state: _State, a: int, b: int, m: np.ndarray) -> np.ndarray:
 
 
 def _triangulate_pair(state: _State, a: int, b: int, m: np.ndarray, options: ClassicalOptions,
-                      report: StageReport | None, row: int | None = None) -> int:
+                      report: ClassicalReport | None, row: int | None = None) -> int:
     """Linear then nonlinear triangulation of the matches ``m`` (kp in a, kp in b) of two registered images.
 
     Keeps the points that reproject within ``max_reprojection_error`` in both views after the nonlinear
@@ -504,7 +504,7 @@ def _per_image_errors(rec: Reconstruction) -> dict[int, np.ndarray]:
 
 def classical_reconstruction(cameras: dict[int, Camera], images: dict[int, Image],
                              matches: dict[tuple[int, int], np.ndarray],
-                             options: ClassicalOptions | None = None) -> tuple[Reconstruction, StageReport]:
+                             options: ClassicalOptions | None = None) -> tuple[Reconstruction, ClassicalReport]:
     """Run the classical pipeline (module docstring) on given matches with known cameras.
 
     Args:
@@ -513,14 +513,14 @@ def classical_reconstruction(cameras: dict[int, Camera], images: dict[int, Image
         matches: {(i, j): (M, 2) keypoint indices (in i, in j)}, outliers allowed.
         options: thresholds.
     Returns:
-        (the reconstruction, the :class:`StageReport` with the per-image error table).
+        (the reconstruction, the :class:`ClassicalReport` with the per-image error table).
     Raises:
         ValueError: no pair to start from, or the initial pair cannot be triangulated.
     """
     options = options or ClassicalOptions()
     rng = np.random.default_rng(options.seed)
     state = _State(cameras, images)
-    report = StageReport(image_names={i: im.name for i, im in images.items()})
+    report = ClassicalReport(image_names={i: im.name for i, im in images.items()})
     _fundamental_inliers(state, matches, options, rng, report)
 
     # -- initial pair: E from F and K, the four candidates, cheirality, linear + nonlinear triangulation
@@ -610,7 +610,7 @@ def classical_reconstruction(cameras: dict[int, Camera], images: dict[int, Image
 
 
 def run_classical(workspace, options: ClassicalOptions | None = None, image_dir=None,
-                  write: bool = True) -> tuple[Reconstruction, StageReport]:
+                  write: bool = True) -> tuple[Reconstruction, ClassicalReport]:
     """The classical pipeline on a workspace's cameras, keypoints and (given) matches.
 
     Reads the database (e.g. filled by :func:`photogram.io.given_matches.import_given_matches`), writes

@@ -57,7 +57,8 @@ class PreprocessOptions:
     """How a thermal image becomes the 8-bit detection image (see the module docstring).
 
     Attributes:
-        method: one of :data:`PREPROCESS_METHODS`.
+        method: one of :data:`PREPROCESS_METHODS` (default "clahe": local contrast, the pipeline's
+            choice for thermal detection).
         scope: "image" (g_min, g_max of each image) or "sequence" (of all images, ``sequence_range``).
         clip_percent: percentile clipped at each end when finding g_min, g_max (0: the true extremes,
             the formula of the issue; 0.5 default: robust to a few hot/cold outlier pixels).
@@ -70,7 +71,7 @@ class PreprocessOptions:
             noise sigma is "nearly uniform" (:func:`is_nearly_uniform`): warned about, not described.
     """
 
-    method: str = "normalise"
+    method: str = "clahe"
     scope: str = "image"
     clip_percent: float = 0.5
     sequence_range: tuple[float, float] | None = None

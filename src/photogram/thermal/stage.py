@@ -110,13 +110,3 @@ def thermal_summary_lines(document: dict) -> list[str]:
     for name, why in sorted((document.get("skipped_images") or {}).items()):
         lines.append(f"thermal: {name} left unregistered: {why}")
     return lines
-
-
-def run_thermal_for_cli(workspace: Workspace, args, models: list[Reconstruction], preprocess: PreprocessOptions,
-                        skipped_images: dict[str, str]) -> list[str]:
-    """:func:`run_thermal` with the ``--thermal-*`` options of ``photogram reconstruct``; its summary lines."""
-    from photogram.thermal.options import radiometric_calibration
-
-    _, document = run_thermal(workspace, args.images, models, radiometric_calibration(args), preprocess,
-                              skipped_images)
-    return thermal_summary_lines(document)
