@@ -311,7 +311,7 @@ def config_from_dict(data: Mapping[str, Any] | None, base: Any = None, cls: type
     if data is None:
         data = {}
     if not isinstance(data, Mapping):
-        raise ConfigError(f"{where or 'the configuration'}: expected a mapping of keys to values, got "
+        raise ConfigError(f"{where.rstrip('.') or 'the configuration'}: expected a mapping of keys to values, got "
                           f"{type(data).__name__} {data!r}")
     fields = {f.name: f for f in dataclasses.fields(cls)}
     hints = typing.get_type_hints(cls)

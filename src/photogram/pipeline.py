@@ -556,8 +556,17 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
     if image_dir is None:  # the folder the features stage read, when it recorded one
         record = workspace.stage_record("features") or {}
         image_dir = (record.get("info") or {}).get("image_dir")
-    models_before = _models_digest(workspace) if write_models else None
     db = workspace.db
+    digest = config_hash({"options": asdict(options), "gps_priors": gps_priors, "inputs": db.counts(),
+                          "image_dir": None if image_dir is None else str(image_dir),
+                          "models": _models_digest(workspace)})
+    if write_models and mapper is None and workspace.is_done("mapping", digest):
+        done = _finished_mapping(workspace)  # the same options on the same database: the models are on disk
+        if done is not None:
+            logger.info("mapping: done with the same options and inputs; %d model(s) read from %s", len(done[0]),
+                        workspace.sparse_root)
+            return done
+    models_before = _models_digest(workspace) if write_models else None
     cameras = db.cameras()
     images = {image_id: Image(image_id, record.name, record.camera_id, None,
                               db.read_keypoints(image_id)[:, :2].astype(np.float64))
@@ -620,7 +629,35 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
             "unregistered": {images[i].name: reason for i, reason in report.unregistered_reasons.items()},
             **({"route": report.summary()} if hasattr(report, "summary") else {}),
         })
-    workspace.mark_done("mapping", config_hash(asdict(options)))
+    if write_models and mapper is None:  # the inputs, and the models just written, as a later run sees them
+        digest = config_hash({"options": asdict(options), "gps_priors": gps_priors, "inputs": db.counts(),
+                              "image_dir": None if image_dir is None else str(image_dir),
+                              "models": _models_digest(workspace)})
+    workspace.mark_done("mapping", digest)
+    return models, report
+
+
+def _finished_mapping(workspace: Workspace) -> tuple[list[Reconstruction], MappingReport] | None:
+    """The models of a finished mapping run and its report (registered images, the reasons of the others,
+    from ``reports/mapping.json``); None when something is missing."""
+    import json
+
+    from photogram.io.colmap_model import read_model
+
+    try:
+        summary = json.loads((workspace.reports_dir / "mapping.json").read_text())
+        models = [read_model(workspace.sparse_dir(k, create=False)) for k in workspace.model_indices()]
+    except (OSError, ValueError):
+        return None
+    by_name = {record.name: image_id for image_id, record in workspace.db.images().items()}
+    report = MappingReport()
+    for k, rec in enumerate(models):
+        for image_id in rec.registered_image_ids():
+            report.registered[image_id] = k
+    report.unregistered_reasons = {by_name[name]: reason for name, reason in summary.get("unregistered", {}).items()
+                                   if name in by_name}
+    report.registration_order = {int(k): [by_name[n] for n in names if n in by_name]
+                                 for k, names in summary.get("registration_order", {}).items()}
     return models, report
 
 
