@@ -67,7 +67,8 @@ def test_bad_files_are_errors_naming_the_file_and_the_key(tmp_path, text, messag
 
 
 def test_ints_are_numbers_but_bools_are_not() -> None:
-    assert config_from_dict({"mapping": {"options": {"max_reproj_error_px": 2}}}).mapping.options.max_reproj_error_px == 2.0
+    config = config_from_dict({"mapping": {"options": {"max_reproj_error_px": 2}}})
+    assert config.mapping.options.max_reproj_error_px == 2.0
     with pytest.raises(ConfigError, match="expected a number, got True"):
         config_from_dict({"mapping": {"options": {"max_reproj_error_px": True}}})
     with pytest.raises(ConfigError, match="must be positive"):

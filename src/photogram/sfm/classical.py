@@ -61,9 +61,9 @@ from photogram.scene.reconstruction import INVALID_POINT3D_ID, Image, Reconstruc
 __all__ = [
     "STAGES",
     "ClassicalOptions",
+    "ClassicalReport",
     "EightPointFundamentalEstimator",
     "LinearPnPEstimator",
-    "ClassicalReport",
     "classical_reconstruction",
     "run_classical",
 ]
