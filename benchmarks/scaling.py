@@ -55,9 +55,10 @@ def cpu_seconds() -> float:
 
 
 def one(n: int, root: Path, compare: bool) -> dict:
+    from photogram.executor import peak_rss_mb
     from photogram.geo import read_position_priors
     from photogram.io.workspace import Workspace
-    from photogram.pipeline import MatchConfig, peak_rss_mb, run_mapping, run_matching
+    from photogram.pipeline import MatchConfig, run_mapping, run_matching
     from photogram.progress import set_progress
     from photogram.scene.aerial import SurveyOptions, write_synthetic_features
 

@@ -273,3 +273,11 @@ def executor_from_options(scheduler: str | None = None, dask_local: int | None =
         return DaskExecutor(local_workers=int(dask_local))
     return None
 
+
+def peak_rss_mb() -> float:
+    """Peak resident memory so far, MB (MiB), of this process or of its largest finished worker process."""
+    import resource
+
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return max(own, children) / 1024.0  # Linux reports kilobytes

@@ -20,7 +20,7 @@ import numpy as np
 
 from photogram.camera import Camera, camera_model
 from photogram.config import FeatureConfig, MatchConfig
-from photogram.executor import Executor, resolve_executor
+from photogram.executor import Executor, peak_rss_mb, resolve_executor
 from photogram.features.guided import guided_matches
 from photogram.features.harris import extract_harris
 from photogram.features.matching import match_descriptors
@@ -70,15 +70,6 @@ def _camera_for(path: Path, image: np.ndarray, config: FeatureConfig) -> tuple[C
     focal = focal if focal is not None else default_focal_px(width, height)
     cls = camera_model(config.camera_model)
     return Camera(cls.name, width, height, cls.default_params(width, height, focal)), prior
-
-
-def peak_rss_mb() -> float:
-    """Peak resident memory so far (MB) of this process or of its largest finished worker process."""
-    import resource
-
-    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    return max(own, children) / 1024.0  # Linux reports kilobytes
 
 
 def duplicate_files(paths: list[Path]) -> dict[Path, Path]:

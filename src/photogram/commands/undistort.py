@@ -38,11 +38,12 @@ def register(commands) -> None:
 def _cmd_undistort(args: argparse.Namespace) -> int:
     from photogram.calibration.chessboard import expand_image_inputs
     from photogram.io.camera_files import read_camera_file
+    from photogram.io.workspace import is_workspace
     from photogram.undistort import UndistortOptions, undistort_images, undistort_workspace
 
     options = UndistortOptions(alpha=args.alpha, max_scale=args.max_scale, interpolation=args.interpolation)
     first = Path(args.inputs[0])
-    if len(args.inputs) == 1 and first.is_dir() and (first / "database.db").is_file():
+    if len(args.inputs) == 1 and is_workspace(first):
         if args.camera:
             raise ValueError(f"{first} is a workspace: its model has the cameras; --camera is for image folders")
         rec, skipped = undistort_workspace(first, args.output, args.images, args.model, options)

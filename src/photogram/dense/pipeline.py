@@ -28,7 +28,6 @@ import json
 import logging
 import multiprocessing
 import os
-import resource
 import time
 import warnings
 from concurrent.futures import ProcessPoolExecutor
@@ -44,6 +43,7 @@ from photogram.dense.fusion import FusedPoints, FusionOptions, FusionView, fuse_
 from photogram.dense.mesh import Mesh, MeshOptions, mesh_from_points, write_mesh
 from photogram.dense.neighbours import NeighbourOptions, depth_ranges, select_neighbours
 from photogram.dense.planesweep import PlaneSweepOptions, plane_sweep_depth
+from photogram.executor import peak_rss_mb
 from photogram.geometry.rigid import Rigid3
 from photogram.io.workspace import atomic_write_bytes, atomic_write_json, config_hash
 from photogram.progress import progress
@@ -225,12 +225,6 @@ def _worker_init() -> None:
     cv2.setNumThreads(1)
 
 
-def _peak_memory_mib() -> float:
-    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    return max(own, children) / 1024.0  # Linux: kilobytes
-
-
 def dense_reconstruct(reconstruction: Reconstruction, image_dir: str | os.PathLike, output_dir: str | os.PathLike,
                       config: DenseConfig | None = None, temperature=None) -> DenseReport:
     """Depth maps, fused points and a mesh of a model with pinhole (undistorted) cameras.
@@ -369,7 +363,7 @@ def dense_reconstruct(reconstruction: Reconstruction, image_dir: str | os.PathLi
         report.mesh, report.mesh_method = mesh, mesh.method
         report.num_vertices, report.num_faces = len(mesh.vertices), len(mesh.faces)
         report.seconds["mesh"] = time.perf_counter() - start
-    report.peak_memory_mib = _peak_memory_mib()
+    report.peak_memory_mib = peak_rss_mb()
     return report
 
 
@@ -417,10 +411,7 @@ def run_dense(workspace: str | os.PathLike, config: DenseConfig | None = None, m
 
     config = config or DenseConfig()
     root = Path(workspace)
-    if not (root / Workspace.DATABASE_NAME).is_file():
-        raise FileNotFoundError(f"{root}: not a photogram workspace (no {Workspace.DATABASE_NAME}); run "
-                                "'photogram reconstruct IMAGES -o WORKSPACE' first")
-    ws = Workspace(root)
+    ws = Workspace(root, must_exist=True)
     model = ws.sparse_dir(model_index, create=False)
     if not any((model / f"images.{ext}").is_file() for ext in ("bin", "txt")):
         raise FileNotFoundError(f"{root}: no sparse model {model_index} (nothing in {model}); run 'photogram "

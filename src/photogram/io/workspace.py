@@ -55,6 +55,7 @@ __all__ = [
     "atomic_write_text",
     "atomic_writer",
     "config_hash",
+    "is_workspace",
 ]
 
 STAGES_FILE_VERSION = 1
@@ -124,6 +125,11 @@ def config_hash(obj: Any) -> str:
 
 def _now() -> str:
     return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
+
+def is_workspace(path: str | os.PathLike[str]) -> bool:
+    """True when ``path`` is a photogram workspace folder (it holds the database)."""
+    return (Path(path) / Workspace.DATABASE_NAME).is_file()
 
 
 class Workspace:

@@ -180,9 +180,7 @@ def load_workspace_views(workspace: str | os.PathLike, names: list[str] | None =
     from photogram.io.workspace import Workspace
 
     root = Path(workspace)
-    if not (root / Workspace.DATABASE_NAME).is_file():
-        raise FileNotFoundError(f"{root}: not a photogram workspace (no {Workspace.DATABASE_NAME})")
-    ws = Workspace(root, readonly=True)
+    ws = Workspace(root, readonly=True)  # raises FileNotFoundError naming the folder when it is no workspace
     k = _largest_model(ws) if model is None else int(model)
     folder = ws.sparse_dir(k, create=False)
     if not folder.is_dir():
