@@ -12,7 +12,7 @@ import pytest
 
 from photogram.cli import build_parser, main
 from photogram.commands import _common
-from photogram.commands.mosaic import _write_image
+from photogram.io.images import write_image
 
 
 def _parse_error(argv: list[str], capsys) -> str:
@@ -136,7 +136,7 @@ def test_mosaic_runtime_errors_are_one_line_with_exit_code_1(tmp_path, capsys) -
 
 def test_an_image_opencv_cannot_encode_is_a_value_error_naming_the_file(tmp_path) -> None:
     with pytest.raises(ValueError, match=r"x\.jpg: OpenCV cannot encode"):
-        _write_image(str(tmp_path / "x.jpg"), np.zeros((4, 4, 5), np.uint8))
+        write_image(str(tmp_path / "x.jpg"), np.zeros((4, 4, 5), np.uint8))  # the writer of mosaic -o
     assert not (tmp_path / "x.jpg").exists()
 
 

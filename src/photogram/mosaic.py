@@ -20,12 +20,15 @@ Brown & Lowe, "Automatic panoramic image stitching using invariant features", IJ
 5. :func:`overlap_residuals`: the photometric residual of every overlapping pair after warping — the
    seam check (a misregistration of a pixel on textured images is tens of grey levels).
 
+:func:`image_pair_homography_report` is ``photogram homography``: the homography of two image files and
+its figures (:mod:`photogram.geometry.homography_report`).
+
 :func:`orthophoto` projects a reconstructed planar scene orthographically on its fitted plane
 (:mod:`photogram.sfm.planar`) at a chosen ground sampling distance, sampling every registered image
 through its camera (distortion included) and blending the same way.
 
-Pixels follow the photogram convention (centre of the top-left pixel at (0.5, 0.5)); the one ±0.5 shift
-into OpenCV's warps is :func:`_opencv_warp_matrix`.
+Pixels follow the photogram convention (centre of the top-left pixel at (0.5, 0.5)); the ±0.5 shift into
+OpenCV's warps goes through :mod:`photogram.camera.pixels`.
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from photogram.camera.pixels import homography_to_opencv, pixel_centers, pixels_to_opencv
 from photogram.features.asift import AsiftOptions, extract_asift, match_asift
 from photogram.features.matching import MatchingOptions, match_descriptors
 from photogram.features.sift import Features, SiftOptions, extract_sift
@@ -45,7 +49,9 @@ from photogram.geometry.homography import (
     homography_problem,
     normalize_homography_scale,
 )
+from photogram.geometry.homography_report import PIXEL_CONVENTION, homography_report
 from photogram.geometry.rigid import Rigid3
+from photogram.io.images import read_image
 from photogram.optim.dense_lm import LMOptions, levenberg_marquardt
 from photogram.robust.losses import RobustLoss
 from photogram.robust.ransac import RansacOptions
@@ -62,19 +68,11 @@ __all__ = [
     "build_mosaic",
     "chain_homographies",
     "image_homography",
+    "image_pair_homography_report",
     "orthophoto",
     "overlap_residuals",
     "warp_to_canvas",
 ]
-
-# photogram pixel = OpenCV pixel + 0.5
-_SHIFT = np.array([[1.0, 0.0, 0.5], [0.0, 1.0, 0.5], [0.0, 0.0, 1.0]])
-
-
-def _opencv_warp_matrix(dst_from_src: np.ndarray) -> np.ndarray:
-    """The matrix cv2.warpPerspective needs for a homography between photogram pixel coordinates."""
-    return np.linalg.inv(_SHIFT) @ dst_from_src @ _SHIFT
-
 
 def _apply(H: np.ndarray, x: np.ndarray) -> np.ndarray:
     y = x @ H[:, :2].T + H[:, 2]
@@ -146,6 +144,60 @@ def image_homography(features_a: Features, features_b: Features, max_error: floa
     problem = homography_problem(result.H, size_a, size_b)
     inl = result.inlier_mask
     return PairHomography(result.H, xa[inl], xb[inl], len(matches), problem)
+
+
+def image_pair_homography_report(image_a: str, image_b: str, camera_a=None, camera_b=None, max_error: float = 2.0,
+                                 max_image_size: int = 1600, max_features: int = 8192, seed: int = 0,
+                                 min_inliers: int = 15, affine: bool = False) -> dict:
+    """The homography between two image files as a JSON-ready dict (``photogram homography``).
+
+    SIFT features (affine-simulated on A with ``affine``), :func:`image_homography`, then the figures of
+    :func:`photogram.geometry.homography_report.homography_report`.
+
+    Args:
+        image_a, image_b: image paths.
+        camera_a, camera_b: :class:`photogram.camera.Camera` of the images, or None (no decomposition).
+        max_error: inlier threshold (pixels).
+        max_image_size, max_features: SIFT options.
+        seed: random seed.
+        min_inliers: fewer inliers than this is an error (a chance fit of a few matches).
+        affine: affine-simulated features on image A (:mod:`photogram.features.asift`).
+    Returns:
+        A dict: the image names and sizes, the pixel convention, H and H_opencv, the keypoint, match and
+        inlier counts, the median transfer error, the condition number, the threshold and the features
+        used, and (with cameras) the decompositions.
+    Raises:
+        ValueError: unreadable images, fewer than 4 matches, degenerate points, too few inliers, or an
+            unusable H.
+    """
+    img_a, img_b = read_image(image_a), read_image(image_b)
+    size_a, size_b = (img_a.shape[1], img_a.shape[0]), (img_b.shape[1], img_b.shape[0])
+    options = SiftOptions(max_image_size=max_image_size, max_num_features=max_features)
+    fb = extract_sift(img_b, options)
+    fa = extract_asift(img_a, AsiftOptions(max_image_size=max_image_size)) if affine else extract_sift(img_a, options)
+    pair = image_homography(fa, fb, max_error, np.random.default_rng(seed), size_a=size_a, size_b=size_b,
+                            affine=affine)
+    if pair.H is None:
+        raise ValueError(f"{image_a} -> {image_b}: {pair.message} ({len(fa)} and {len(fb)} keypoints, "
+                         f"{pair.num_matches} matches)")
+    if pair.num_inliers < min_inliers:
+        raise ValueError(f"{image_a} -> {image_b}: only {pair.num_inliers} of {pair.num_matches} matches fit one "
+                         f"homography (at least {min_inliers} needed): the images may not show the same plane, or "
+                         "the viewpoint change is too strong for the features")
+    if pair.message:
+        raise ValueError(f"{image_a} -> {image_b}: {pair.message} ({pair.num_inliers} inliers of {pair.num_matches} "
+                         "matches)")
+    figures = homography_report(pair.H, pair.points_a, pair.points_b, size_a, size_b, camera_a, camera_b)
+    report = {
+        "image_a": str(image_a), "image_b": str(image_b), "size_a": list(size_a), "size_b": list(size_b),
+        "pixel_convention": PIXEL_CONVENTION, "H": figures.pop("H"), "H_opencv": figures.pop("H_opencv"),
+        "num_keypoints": [len(fa), len(fb)], "num_matches": pair.num_matches, "num_inliers": pair.num_inliers,
+        "inlier_ratio": pair.num_inliers / max(pair.num_matches, 1),
+        "median_transfer_error_px": figures.pop("median_transfer_error_px"),
+        "condition_number": figures.pop("condition_number"),
+        "max_error_px": max_error, "features": "affine-simulated SIFT on A" if affine else "SIFT",
+    }
+    return report | figures  # the decompositions, with cameras
 
 
 # --------------------------------------------------------------------------------------------------
@@ -331,8 +383,8 @@ def adjust_homographies(homographies: list[np.ndarray | None], pairs: dict[tuple
 
 def _border_weight(height: int, width: int) -> np.ndarray:
     """(H, W) float32 feather weight of an image: distance (pixels) of each pixel to the image border."""
-    y = np.minimum(np.arange(height) + 0.5, height - np.arange(height) - 0.5)
-    x = np.minimum(np.arange(width) + 0.5, width - np.arange(width) - 0.5)
+    y, x = pixel_centers(height), pixel_centers(width)
+    y, x = np.minimum(y, height - y), np.minimum(x, width - x)
     return np.minimum(y[:, None], x[None, :]).astype(np.float32)
 
 
@@ -389,7 +441,7 @@ def warp_to_canvas(images: list[np.ndarray], homographies: list[np.ndarray | Non
     weights: list[np.ndarray | None] = [None] * len(images)
     for k in keep:
         img = _as_float_image(images[k], channels)
-        M = _opencv_warp_matrix(canvas_from_reference @ homographies[k])
+        M = homography_to_opencv(canvas_from_reference @ homographies[k])  # what cv2.warpPerspective takes
         out = cv2.warpPerspective(img, M, (width, height), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
         warped[k] = out.reshape(height, width, channels)
         weights[k] = cv2.warpPerspective(_border_weight(*img.shape[:2]), M, (width, height), flags=cv2.INTER_LINEAR,
@@ -745,7 +797,7 @@ def orthophoto(reconstruction, images: dict[int, np.ndarray], plane_from_world: 
     if width * height > max_pixels:
         gsd *= float(np.sqrt(width * height / max_pixels))
         width, height = int(np.ceil((x_max - x_min) / gsd)), int(np.ceil((y_max - y_min) / gsd))
-    cols, rows = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
+    cols, rows = np.meshgrid(pixel_centers(width), pixel_centers(height))
     plane_points = np.stack([x_min + cols.ravel() * gsd, y_max - rows.ravel() * gsd, np.zeros(cols.size)], axis=1)
     world_points = world_from_plane.apply(plane_points)
     channels = 3 if any(np.asarray(images[i]).ndim == 3 for i in ids) else 1
@@ -758,7 +810,7 @@ def orthophoto(reconstruction, images: dict[int, np.ndarray], plane_from_world: 
         px = np.full((len(pc), 2), -1e6)
         px[front] = camera.img_from_cam(pc[front])
         src = _as_float_image(images[i], channels)
-        map_xy = (px - 0.5).astype(np.float32).reshape(height, width, 2)  # OpenCV pixel centres
+        map_xy = pixels_to_opencv(px).astype(np.float32).reshape(height, width, 2)  # what cv2.remap takes
         sample = cv2.remap(src, map_xy[:, :, 0], map_xy[:, :, 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
         weight = cv2.remap(_border_weight(*src.shape[:2]), map_xy[:, :, 0], map_xy[:, :, 1], cv2.INTER_LINEAR,
                            borderMode=cv2.BORDER_CONSTANT)

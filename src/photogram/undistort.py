@@ -32,8 +32,7 @@ import cv2
 import numpy as np
 
 from photogram.camera import Camera
-from photogram.io.atomic import atomic_write_bytes
-from photogram.io.images import ImageReadError, read_image
+from photogram.io.images import ImageReadError, read_image, write_image
 
 __all__ = [
     "UndistortOptions",
@@ -171,12 +170,10 @@ def undistort_points(pixels: np.ndarray, camera: Camera, pinhole: Camera) -> np.
 
 
 def _write_image(path: Path, image: np.ndarray) -> None:
+    """Write an undistorted image in the format of its name (PNG for a format not listed; JPEG at quality 95)."""
     ext = path.suffix.lower() if path.suffix.lower() in (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp") else ".png"
     params = [cv2.IMWRITE_JPEG_QUALITY, 95] if ext in (".jpg", ".jpeg") else []
-    ok, data = cv2.imencode(ext, image, params)
-    if not ok:
-        raise ValueError(f"{path}: encoding the undistorted image failed")
-    atomic_write_bytes(path.with_suffix(ext) if ext != path.suffix.lower() else path, data.tobytes())
+    write_image(path.with_suffix(ext) if ext != path.suffix.lower() else path, image, params, suffix=ext)
 
 
 class _Undistorter:
@@ -208,7 +205,7 @@ def undistort_images(images: Sequence[str | os.PathLike], camera: Camera, output
         ValueError: no image could be undistorted.
     """
     from photogram.calibration.output import write_colmap_camera
-    from photogram.io.camera_files import _fit_to_size
+    from photogram.io.camera_files import fit_to_size
 
     options = options or UndistortOptions()
     out = Path(output_dir)
@@ -220,7 +217,7 @@ def undistort_images(images: Sequence[str | os.PathLike], camera: Camera, output
         path = Path(item)
         try:
             image = read_image(path)
-            cam = _fit_to_size(camera, image.shape[1], image.shape[0], path)
+            cam = fit_to_size(camera, image.shape[1], image.shape[0], path)
         except (ImageReadError, OSError, ValueError) as err:
             skipped[path.name] = str(err)
             logger.warning("undistort: skipping %s: %s", path, err)

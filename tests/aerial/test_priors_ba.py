@@ -15,11 +15,20 @@ from photogram.georef import (
     align_to_priors,
     camera_centres,
     prior_residuals,
+    priors_apply,
     priors_constrain,
     robust_sim3,
 )
 
 from .conftest import gps_priors, scrambled
+
+
+def adjust_with_gps(rec, priors, options, **kwargs):
+    """What the mapper's global adjustment does with GPS priors that constrain the model
+    (:meth:`photogram.sfm.mapper.IncrementalMapper.adjust_global`): a robust Sim3 onto them, then
+    bundle adjustment with their prior residuals."""
+    assert priors_apply(rec, priors) and align_to_priors(rec, priors) is not None
+    return adjust_reconstruction(rec, options, position_priors=priors, **kwargs)
 
 
 def test_sqrt_information_batch_matches_single():
@@ -56,8 +65,7 @@ def test_gps_priors_georeference_and_downweight_an_outlier(block):
     rng = np.random.default_rng(11)
     priors, _ = gps_priors(rng, centres, outlier=4)
     rec = scrambled(truth)
-    summary = adjust_reconstruction(rec, BundleOptions(max_iterations=30), refine_focal=False, refine_extra=False,
-                                    position_priors=priors)
+    summary = adjust_with_gps(rec, priors, BundleOptions(max_iterations=30), refine_focal=False, refine_extra=False)
     assert summary.final_cost < summary.initial_cost
     est = camera_centres(rec, range(1, len(centres) + 1))
     errors = np.linalg.norm(est - centres, axis=1)
@@ -80,8 +88,7 @@ def test_mixed_priors_only_where_present(block):
 
     partial = PositionPriors(priors.image_ids[keep], priors.centers[keep], priors.covariances[keep])
     rec = scrambled(truth)
-    adjust_reconstruction(rec, BundleOptions(max_iterations=30), refine_focal=False, refine_extra=False,
-                          position_priors=partial)
+    adjust_with_gps(rec, partial, BundleOptions(max_iterations=30), refine_focal=False, refine_extra=False)
     est = camera_centres(rec, range(1, len(centres) + 1))
     assert np.median(np.linalg.norm(est - centres, axis=1)) < 3.0
     res = prior_residuals(rec, partial)
@@ -124,8 +131,7 @@ def test_priors_in_ba_beat_a_sim3_to_gps_on_average(block):
         align_to_priors(rec, priors)
         with_sim3.append(np.sqrt(np.mean(np.sum((camera_centres(rec, ids) - centres) ** 2, axis=1))))
         rec = copy.deepcopy(base)
-        adjust_reconstruction(rec, BundleOptions(max_iterations=20), refine_focal=False, refine_extra=False,
-                              position_priors=priors)
+        adjust_with_gps(rec, priors, BundleOptions(max_iterations=20), refine_focal=False, refine_extra=False)
         with_priors.append(np.sqrt(np.mean(np.sum((camera_centres(rec, ids) - centres) ** 2, axis=1))))
     print(f"\nmean camera centre RMSE over 12 GPS draws ({len(centres)} images): {np.mean(with_priors):.3f} m with GPS "
           f"priors in BA, {np.mean(with_sim3):.3f} m with a Sim3 to GPS")

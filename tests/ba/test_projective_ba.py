@@ -7,7 +7,7 @@ import pytest
 
 from photogram.ba.projective import ProjectiveBundleProblem, _layout, _linearize, gauge_basis, projective_bundle_adjust
 from photogram.ba.solver import BundleOptions
-from photogram.geometry.projective import _householder_basis, image_normalization, normalize_points
+from photogram.geometry.projective import householder_basis, image_normalization, normalize_points
 from photogram.robust.losses import RobustLoss
 from photogram.scene.synthetic import random_views_scene
 
@@ -93,7 +93,7 @@ def test_jacobians_match_finite_differences() -> None:
             assert np.allclose((r1 - r0)[obs] / h, J_cam[obs, :, k], rtol=1e-4, atol=1e-3)
     for j in range(3):
         X1 = X.copy()
-        X1[0] = X[0] + h * _householder_basis(X[0])[:, j]
+        X1[0] = X[0] + h * householder_basis(X[0])[:, j]
         r1, _, _, _, _ = _linearize(problem, layout, P, X1)
         obs = problem.point_index == 0
         assert np.allclose((r1 - r0)[obs] / h, J_pt[obs, :, j], rtol=1e-4, atol=1e-3)

@@ -13,6 +13,7 @@ from photogram.camera import (
     pixels_from_opencv,
     pixels_to_opencv,
 )
+from photogram.camera.pixels import homography_from_opencv, homography_to_opencv, pixel_centers
 
 
 def test_top_left_pixel_centre():
@@ -73,3 +74,39 @@ def test_bad_calibration_matrix_shape():
         calibration_matrix_from_opencv(np.eye(4))
     with pytest.raises(ValueError, match=r"\(3, 3\)"):
         calibration_matrix_to_opencv(np.eye(2))
+
+
+def test_homography_conversion_is_the_conjugation_by_the_shift():
+    rng = np.random.default_rng(2)
+    H = np.eye(3) + 0.1 * rng.normal(size=(3, 3))
+    T = np.array([[1.0, 0.0, 0.5], [0.0, 1.0, 0.5], [0.0, 0.0, 1.0]])
+    np.testing.assert_array_equal(homography_to_opencv(H), np.linalg.inv(T) @ H @ T)
+    np.testing.assert_allclose(homography_from_opencv(homography_to_opencv(H)), H, atol=1e-15)
+    with pytest.raises(ValueError, match=r"homography must have shape \(3, 3\)"):
+        homography_to_opencv(np.eye(4))
+
+
+def test_homography_conversion_maps_points_as_the_pixel_conversion():
+    """x_b = H x_a in photogram pixels <=> the OpenCV points map by homography_to_opencv(H)."""
+    rng = np.random.default_rng(3)
+    H = np.array([[0.9, 0.1, 12.0], [-0.05, 1.1, -7.0], [1e-4, -2e-4, 1.0]])
+    xa = rng.uniform(0, 500, (20, 2))
+    ours = cv2.perspectiveTransform(xa[None], H)[0]
+    theirs = cv2.perspectiveTransform(pixels_to_opencv(xa)[None], homography_to_opencv(H))[0]
+    np.testing.assert_allclose(pixels_from_opencv(theirs), ours, atol=1e-9)
+
+
+def test_warp_perspective_with_the_converted_homography_moves_a_pixel_where_h_says():
+    """A pure translation by (3, 2) photogram pixels moves the bright pixel by (3, 2) under cv2.warpPerspective."""
+    image = np.zeros((20, 30), dtype=np.float32)
+    image[5, 7] = 1.0  # centre (7.5, 5.5) in photogram pixels
+    H = np.array([[1.0, 0.0, 3.0], [0.0, 1.0, 2.0], [0.0, 0.0, 1.0]])
+    warped = cv2.warpPerspective(image, homography_to_opencv(H), (30, 20), flags=cv2.INTER_LINEAR)
+    assert np.unravel_index(np.argmax(warped), warped.shape) == (7, 10)
+
+
+def test_pixel_centers():
+    np.testing.assert_array_equal(pixel_centers(3), [0.5, 1.5, 2.5])
+    assert pixel_centers(0).shape == (0,) and pixel_centers(4).dtype == np.float64
+    # the OpenCV pixel centres (integer indices) converted
+    np.testing.assert_array_equal(pixel_centers(5), pixels_from_opencv(np.c_[np.arange(5), np.zeros(5)])[:, 0])

@@ -27,6 +27,8 @@ from photogram.io.images import (
     lookup_sensor_width_mm,
     read_exif,
     read_image,
+    write_image,
+    write_png,
 )
 
 DATA = shared_data_dir()
@@ -526,3 +528,44 @@ def test_video_errors(tmp_path, video):
         VideoFrames(video, min_motion_px=-1.0)
     with pytest.raises(ValueError, match="integer"):
         VideoFrames(video, every_n=2.5)
+
+
+# ------------------------------------------------------------------------------------------ writing
+
+
+@pytest.mark.parametrize("image", [np.arange(12 * 9, dtype=np.uint8).reshape(9, 12),
+                                   np.random.default_rng(0).integers(0, 255, (9, 12, 3), dtype=np.uint8),
+                                   np.random.default_rng(1).integers(0, 65535, (9, 12), dtype=np.uint16)])
+def test_write_png_round_trip_is_lossless_and_atomic(tmp_path, image):
+    path = tmp_path / "picture.png"
+    assert write_png(path, image) == path
+    back = read_image(path)
+    assert back.dtype == image.dtype and np.array_equal(back, image)
+    assert path.read_bytes() == cv2.imencode(".png", image)[1].tobytes()  # the bytes cv2.imwrite writes
+    assert [p.name for p in tmp_path.iterdir()] == ["picture.png"]  # no temporary file left
+
+
+def test_write_png_encodes_png_whatever_the_name(tmp_path):
+    image = np.full((4, 5), 7, dtype=np.uint8)
+    write_png(tmp_path / "frame", image, fsync=False)
+    assert (tmp_path / "frame").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_write_image_picks_the_format_by_extension(tmp_path):
+    image = np.random.default_rng(2).integers(0, 255, (16, 16, 3), dtype=np.uint8)
+    write_image(tmp_path / "a.JPG", image, [cv2.IMWRITE_JPEG_QUALITY, 95])
+    assert (tmp_path / "a.JPG").read_bytes()[:2] == b"\xff\xd8"
+    write_image(tmp_path / "b.tif", image)
+    assert np.array_equal(read_image(tmp_path / "b.tif"), image)
+    write_image(tmp_path / "c", image)  # no extension: PNG
+    assert np.array_equal(read_image(tmp_path / "c"), image)
+
+
+def test_write_image_errors_name_the_file(tmp_path):
+    with pytest.raises(ValueError, match=r"x\.jpg: OpenCV cannot encode this float64 image"):
+        write_image(tmp_path / "x.jpg", np.zeros((4, 4, 7)))
+    with pytest.raises(ValueError, match=r"y\.nosuchformat: OpenCV cannot encode"):
+        write_image(tmp_path / "y.nosuchformat", np.zeros((4, 4), dtype=np.uint8))
+    with pytest.raises(FileNotFoundError, match="missing"):
+        write_png(tmp_path / "missing" / "z.png", np.zeros((4, 4), dtype=np.uint8))
+    assert sorted(p.name for p in tmp_path.iterdir()) == []

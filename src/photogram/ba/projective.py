@@ -11,10 +11,10 @@ each X a unit vector of R⁴; a step moves them in the tangent space of their sp
 H = I + G that keep P_r unchanged up to scale (H&Z §18.1 / Triggs et al., "Bundle adjustment — a
 modern synthesis", 2000, §9), so the normal equations are regular.
 
-The solver is the BA engine's: the same Levenberg–Marquardt strategy and options as
-:func:`photogram.ba.solver.bundle_adjust` (:class:`~photogram.ba.solver.BundleOptions`), the same
-Schur complement on the points (:mod:`photogram.ba.schur`, 3x3 point blocks) with the dense reduced
-camera system.
+The solver is the BA engine's: the same Levenberg–Marquardt loop (the shared trust-region driver,
+:func:`photogram.optim.trust_region.minimize`) and options as :func:`photogram.ba.solver.bundle_adjust`
+(:class:`~photogram.ba.solver.BundleOptions`), the same Schur complement on the points
+(:mod:`photogram.ba.schur`, 3x3 point blocks) with the dense reduced camera system.
 """
 
 from __future__ import annotations
@@ -24,13 +24,13 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
 from numba import njit
 
 from photogram._threads import blas_threads
 from photogram.ba.schur import back_substitute, model_cost_decrease, point_observation_lists, reduced_camera_system
-from photogram.ba.solver import BundleOptions, BundleSummary, IterationLog
-from photogram.geometry.projective import _householder_basis, normalize_cameras, normalize_points
+from photogram.ba.solver import BundleOptions, BundleSummary, SchurStep, SchurSystem, dense_schur_solve
+from photogram.geometry.projective import householder_basis, normalize_cameras, normalize_points
+from photogram.optim.trust_region import minimize
 
 logger = logging.getLogger(__name__)
 
@@ -146,7 +146,7 @@ def _layout(problem: ProjectiveBundleProblem, P: np.ndarray) -> _Layout:
     for v in range(V):
         if fixed[v]:
             continue
-        B = gauge_basis(P[problem.gauge[0]], P[v]) if v == gauge_cam else _householder_basis(P[v].reshape(12))
+        B = gauge_basis(P[problem.gauge[0]], P[v]) if v == gauge_cam else householder_basis(P[v].reshape(12))
         k = B.shape[1]
         basis[v, :, :k] = B
         table[v, :k] = np.arange(count, count + k)
@@ -212,7 +212,7 @@ def _linearize(problem: ProjectiveBundleProblem, layout: _Layout, P: np.ndarray,
     M = len(problem.observations)
     r, valid = np.empty((M, 2)), np.empty(M, dtype=np.bool_)
     J_cam, J_pt = np.empty((M, 2, _CAMERA_DOF)), np.empty((M, 2, 3))
-    point_basis = np.ascontiguousarray(_householder_basis(X))
+    point_basis = np.ascontiguousarray(householder_basis(X))
     _jacobian_kernel(np.ascontiguousarray(P), np.ascontiguousarray(X), problem.image_index, problem.point_index,
                      problem.observations, problem.error_scale, layout.camera_basis, layout.camera_table[:, 0] >= 0,
                      point_basis, r, valid, J_cam, J_pt)
@@ -222,6 +222,68 @@ def _linearize(problem: ProjectiveBundleProblem, layout: _Layout, P: np.ndarray,
 def _robust_cost(r: np.ndarray, valid: np.ndarray, loss) -> tuple[float, np.ndarray]:
     rho, d1, _ = loss.evaluate(np.einsum("mk,mk->m", r, r))
     return 0.5 * float(np.sum(np.where(valid, rho, 0.0))), np.where(valid, d1, 0.0)
+
+
+@dataclass
+class _Linearized:
+    """The projective problem linearised at (P, X): the tangent bases there (camera layout, point
+    bases), residuals, Jacobians, IRLS weights and the cost ½ Σ ρ."""
+
+    layout: _Layout
+    cam_index: np.ndarray  # (M, 11) global camera-parameter index of each observation, -1 when fixed
+    r: np.ndarray
+    valid: np.ndarray
+    J_cam: np.ndarray
+    J_pt: np.ndarray
+    point_basis: np.ndarray
+    weights: np.ndarray
+    cost: float
+    parameter_norm: float  # the parameters are unit vectors: ‖x‖² = V + N
+
+
+class _ProjectiveBundle:
+    """The projective bundle problem as the trust-region driver's problem
+    (:class:`~photogram.optim.trust_region.TrustRegionProblem`, states (P (V, 3, 4), X (N, 4)))."""
+
+    def __init__(self, problem: ProjectiveBundleProblem, options: BundleOptions) -> None:
+        self.problem, self.options = problem, options
+        self.point_ptr, self.point_obs = point_observation_lists(problem.point_index, len(problem.points))
+
+    def linearize(self, state: tuple[np.ndarray, np.ndarray]) -> _Linearized:
+        P, X = state
+        layout = _layout(self.problem, P)
+        r, valid, J_cam, J_pt, point_basis = _linearize(self.problem, layout, P, X)
+        cost, weights = _robust_cost(r, valid, self.options.loss)
+        return _Linearized(layout, layout.camera_table[self.problem.image_index], r, valid, J_cam, J_pt, point_basis,
+                           weights, cost, np.sqrt(len(P) + len(X)))
+
+    def damped_system(self, at: _Linearized, radius: float) -> SchurSystem:
+        D, options = at.layout.num_camera_params, self.options
+        S, rhs, Vinv, g_p, g_c = reduced_camera_system(
+            at.r, at.weights, at.J_cam, at.cam_index, at.J_pt, self.problem.point_index, self.point_ptr,
+            self.point_obs, D, len(self.problem.points), 1.0 / radius, options.min_diagonal, options.max_diagonal,
+            np.zeros((D, D)), np.zeros(D))
+        return SchurSystem(Vinv, g_p, g_c, S=S, rhs=rhs)
+
+    def solve(self, at: _Linearized, system: SchurSystem) -> SchurStep | None:
+        delta_cam = dense_schur_solve(system.S, system.rhs)
+        if delta_cam is None:
+            return None
+        delta_pt = back_substitute(delta_cam, at.weights, at.J_cam, at.cam_index, at.J_pt, self.point_ptr,
+                                   self.point_obs, system.Vinv, system.g_p)
+        predicted = model_cost_decrease(at.r, at.weights, at.J_cam, at.cam_index, at.J_pt, self.problem.point_index,
+                                        delta_cam, delta_pt)
+        return SchurStep(delta_cam, delta_pt, predicted, chart=(at.layout, at.point_basis))
+
+    def apply(self, state: tuple[np.ndarray, np.ndarray], step: SchurStep) -> tuple[np.ndarray, np.ndarray]:
+        layout, point_basis = step.chart
+        return _apply_step(layout, *state, point_basis, step.delta_cam, step.delta_pt)
+
+    def cost(self, candidate: tuple[np.ndarray, np.ndarray], at: _Linearized) -> float:
+        problem = self.problem
+        r_new, valid_new = _residuals(*candidate, problem.image_index, problem.point_index, problem.observations,
+                                      problem.error_scale)
+        return _robust_cost(r_new, valid_new & at.valid, self.options.loss)[0]
 
 
 def projective_bundle_adjust(problem: ProjectiveBundleProblem, options: BundleOptions | None = None) -> BundleSummary:
@@ -239,97 +301,17 @@ def projective_bundle_adjust(problem: ProjectiveBundleProblem, options: BundleOp
     """
     options = options or BundleOptions()
     start_time = time.perf_counter()
-    N = len(problem.points)
-    point_ptr, point_obs = point_observation_lists(problem.point_index, N)
-    P, X = problem.cameras.copy(), problem.points.copy()
-    t_lin = t_schur = t_solve = t_eval = 0.0
+    bundle = _ProjectiveBundle(problem, options)
+    state = (problem.cameras.copy(), problem.points.copy())
     tic = time.perf_counter()
-    layout = _layout(problem, P)
-    r, valid, J_cam, J_pt, point_basis = _linearize(problem, layout, P, X)
-    t_lin += time.perf_counter() - tic
-    cost, weights = _robust_cost(r, valid, options.loss)
-    initial_cost = cost
-    mu, nu = options.initial_trust_region_radius, 2.0
-    history: list[IterationLog] = []
-    termination, successful, iteration = "no iterations", 0, 0
-    D = layout.num_camera_params
-    U0, g0 = np.zeros((D, D)), np.zeros(D)
-    with blas_threads(1 if D < 3000 else None):
-        for iteration in range(1, options.max_iterations + 1):
-            it_start = time.perf_counter()
-            cam_index = layout.camera_table[problem.image_index]
-            tic = time.perf_counter()
-            S, rhs, Vinv, g_p, g_c = reduced_camera_system(
-                r, weights, J_cam, cam_index, J_pt, problem.point_index, point_ptr, point_obs, D, N, 1.0 / mu,
-                options.min_diagonal, options.max_diagonal, U0, g0)
-            t_schur += time.perf_counter() - tic
-            gradient_norm = max(float(np.max(np.abs(g_c), initial=0.0)), float(np.max(np.abs(g_p), initial=0.0)))
-            if gradient_norm < options.gradient_tolerance:
-                termination, iteration = "gradient tolerance reached", iteration - 1
-                break
-            tic = time.perf_counter()
-            try:
-                delta_cam = (scipy.linalg.cho_solve(scipy.linalg.cho_factor(S, lower=True, check_finite=False), -rhs,
-                                                    check_finite=False) if D else np.zeros(0))
-                solved = bool(np.all(np.isfinite(delta_cam)))
-            except (np.linalg.LinAlgError, ValueError):
-                solved = False
-            t_solve += time.perf_counter() - tic
-            if not solved:
-                mu, nu = mu / nu, 2.0 * nu
-                if mu < options.min_trust_region_radius:
-                    termination = "trust region radius below minimum"
-                    break
-                continue
-            delta_pt = back_substitute(delta_cam, weights, J_cam, cam_index, J_pt, point_ptr, point_obs, Vinv, g_p)
-            step_norm = float(np.sqrt(delta_cam @ delta_cam + np.sum(delta_pt * delta_pt)))
-            # the parameters are unit vectors: ‖x‖² = V + N
-            if step_norm <= options.parameter_tolerance * (np.sqrt(len(P) + N) + options.parameter_tolerance):
-                termination = "parameter tolerance reached"
-                break
-            predicted = model_cost_decrease(r, weights, J_cam, cam_index, J_pt, problem.point_index, delta_cam,
-                                            delta_pt)
-            P_new, X_new = _apply_step(layout, P, X, point_basis, delta_cam, delta_pt)
-            tic = time.perf_counter()
-            r_new, valid_new = _residuals(P_new, X_new, problem.image_index, problem.point_index,
-                                          problem.observations, problem.error_scale)
-            t_eval += time.perf_counter() - tic
-            new_cost, _ = _robust_cost(r_new, valid_new & valid, options.loss)
-            actual = cost - new_cost
-            ratio = actual / predicted if predicted > 0 else -1.0
-            accepted = bool(np.isfinite(new_cost) and ratio > options.min_relative_decrease)
-            history.append(IterationLog(iteration, new_cost if accepted else cost, actual, gradient_norm, step_norm,
-                                        mu, accepted, time.perf_counter() - it_start,
-                                        time.perf_counter() - start_time))
-            if options.verbose:
-                logger.info("projective BA iter %3d cost %.6e change %+.3e |g| %.3e |step| %.3e radius %.3e %s",
-                            iteration, history[-1].cost, actual, gradient_norm, step_norm, mu,
-                            "accepted" if accepted else "rejected")
-            if accepted:
-                successful += 1
-                mu = min(mu / max(1.0 / 3.0, 1.0 - (2.0 * ratio - 1.0) ** 3), options.max_trust_region_radius)
-                nu = 2.0
-                P, X = P_new, X_new
-                relative_change = actual / cost if cost > 0 else 0.0
-                tic = time.perf_counter()
-                layout = _layout(problem, P)
-                r, valid, J_cam, J_pt, point_basis = _linearize(problem, layout, P, X)
-                t_lin += time.perf_counter() - tic
-                cost, weights = _robust_cost(r, valid, options.loss)
-                if relative_change < options.function_tolerance:
-                    termination = "function tolerance reached"
-                    break
-            else:
-                mu, nu = mu / nu, 2.0 * nu
-                if mu < options.min_trust_region_radius:
-                    termination = "trust region radius below minimum"
-                    break
-        else:
-            termination = "maximum iterations reached"
-    problem.cameras[:] = P
-    problem.points[:] = X
-    return BundleSummary(initial_cost, cost, iteration, successful, termination, time.perf_counter() - start_time,
-                         t_lin, t_schur, t_solve, t_eval, len(problem.observations), int((~valid).sum()), history)
+    first = bundle.linearize(state)
+    t_first = time.perf_counter() - tic
+    with blas_threads(1 if first.layout.num_camera_params < 3000 else None):
+        result = minimize(bundle, state, options, linearization=first, start_time=start_time, logger=logger,
+                          label="projective BA ")
+    problem.cameras[:], problem.points[:] = result.state
+    return BundleSummary.from_result(result, start_time, t_first, len(problem.observations),
+                                     int((~result.linearization.valid).sum()))
 
 
 def _apply_step(layout: _Layout, P: np.ndarray, X: np.ndarray, point_basis: np.ndarray, delta_cam: np.ndarray,

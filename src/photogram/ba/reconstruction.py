@@ -29,19 +29,19 @@ def adjust_reconstruction(reconstruction: Reconstruction, options: BundleOptions
         local_image_ids: a local adjustment (COLMAP's local BA): only these images' poses and the
             points they see are optimised; the other images observing those points take part with
             fixed poses, and the intrinsics are held fixed.
-        position_priors: :class:`photogram.geo.PositionPriors` (e.g. GPS), used in a global adjustment
-            when the registered images with a prior constrain a similarity
-            (:func:`photogram.georef.priors_apply`): the model is first mapped onto them
-            (:func:`photogram.georef.align_to_priors`, robust Sim3), then each such image gets a
-            position prior residual with the priors' covariance and ``priors.loss`` (default: the
-            options' ``prior_loss``), and the gauge is left to the priors.
+        position_priors: position priors (e.g. GPS; :class:`photogram.geo.PositionPriors`: ``lookup``,
+            ``centers``, ``covariances``, optional ``loss``) for a global adjustment: each registered image
+            with a prior gets a position prior residual with the priors' covariance and ``priors.loss``
+            (default: the options' ``prior_loss``), and the gauge is left to the priors (``fix_gauge`` is
+            not used). The model must already be in the priors' frame and the priors must constrain it:
+            that is the caller's decision (the mapper's global adjustment checks
+            :func:`photogram.georef.priors_apply` and maps the model by
+            :func:`photogram.georef.align_to_priors` first, and passes no priors when either fails).
+            Not used in a local adjustment.
     """
     if position_priors is not None and local_image_ids is None:
-        from photogram.georef import align_to_priors, priors_apply
-
-        if priors_apply(reconstruction, position_priors) and align_to_priors(reconstruction, position_priors):
-            return _adjust_with_priors(reconstruction, options, position_priors, refine_focal, refine_principal_point,
-                                       refine_extra, fixed_image_ids)
+        return _adjust_with_priors(reconstruction, options, position_priors, refine_focal, refine_principal_point,
+                                   refine_extra, fixed_image_ids)
     a = reconstruction.to_arrays()
     if len(a.image_ids) == 0 or len(a.points) == 0:
         raise ValueError("adjust_reconstruction: nothing to adjust (no registered image or no point)")
@@ -89,6 +89,9 @@ def _adjust_with_priors(reconstruction, options, priors, refine_focal, refine_pr
                             a.obs_point, a.observations, fixed_intrinsics=[set(fixed_groups) for _ in a.cameras])
     index = priors.lookup(a.image_ids)
     has = np.flatnonzero(index >= 0)
+    if len(has) == 0:
+        raise ValueError("adjust_reconstruction: no registered image has a position prior (the priors would leave "
+                         "the gauge free); pass position_priors=None")
     problem.prior_image = has.astype(np.int64)
     problem.prior_center = priors.centers[index[has]].copy()
     problem.prior_sqrt_information = sqrt_information_batch(priors.covariances[index[has]])

@@ -4,7 +4,12 @@ The trust-region strategy, damping and termination tests follow Ceres Solver's d
 (``ceres::Solver::Options``; Agarwal, Mierle et al.): LM with μ₀ = 1e4, the diagonal of JᵀJ clamped to
 [1e-6, 1e32] and divided by μ as damping, a step accepted when its relative decrease ρ > 1e-3, μ
 updated by Nielsen's rule; stop when |Δcost|/cost < function_tolerance, ‖g‖∞ < gradient_tolerance,
-‖δ‖ < parameter_tolerance (‖x‖ + parameter_tolerance), or after max_iterations.
+‖δ‖ < parameter_tolerance (‖x‖ + parameter_tolerance), or after max_iterations. The loop is the shared
+trust-region driver (:func:`photogram.optim.trust_region.minimize`); this module supplies the metric
+problem's linearisation, damped reduced camera system, step (dense Cholesky or preconditioned CG, then
+back-substitution of the points) and update. :mod:`photogram.ba.projective` drives its projective
+problem through the same loop with :class:`SchurSystem`, :class:`SchurStep` and
+:func:`dense_schur_solve`.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ import scipy.sparse
 from photogram._threads import blas_threads
 from photogram.ba.priors import pose_prior_terms, position_prior_terms
 from photogram.ba.problem import BundleProblem
-from photogram.ba.residuals import ParameterLayout, build_layout, linearize, sorted_by_camera
+from photogram.ba.residuals import Linearization, ParameterLayout, build_layout, linearize, sorted_by_camera
 from photogram.ba.schur import (
     back_substitute,
     model_cost_decrease,
@@ -32,59 +37,39 @@ from photogram.ba.schur import (
     schur_rhs,
 )
 from photogram.geometry.rotation import so3_exp
+from photogram.optim.trust_region import IterationLog, TrustRegionOptions, TrustRegionResult, minimize
 from photogram.robust.losses import RobustLoss
 
 logger = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
-class BundleOptions:
-    """Solver options (defaults as Ceres's).
+class BundleOptions(TrustRegionOptions):
+    """Solver options (defaults as Ceres's): the trust-region strategy and termination of
+    :class:`~photogram.optim.trust_region.TrustRegionOptions` (max_iterations, function_tolerance,
+    gradient_tolerance, parameter_tolerance, initial/max/min_trust_region_radius,
+    min_relative_decrease, verbose), and:
 
     Attributes:
         loss: robust loss on each observation's squared pixel residual (scale in pixels).
         prior_loss: robust loss on each prior's squared Mahalanobis distance (scale in sigmas).
-        max_iterations: LM iterations (accepted or not), as Ceres's max_num_iterations.
-        function_tolerance, gradient_tolerance, parameter_tolerance: Ceres's termination tests.
-        initial_trust_region_radius: μ₀.
-        min_relative_decrease: accept a step when actual/predicted decrease exceeds this.
+        min_diagonal, max_diagonal: the clamp of the diagonal of JᵀJ that damps the normal equations.
         linear_solver: "dense_schur" (Cholesky of the reduced camera system), "iterative_schur"
             (conjugate gradients on the implicit reduced system with the Schur–Jacobi preconditioner,
             never forming it), or "auto": dense up to SINGLE_THREAD_BLAS_BELOW camera parameters.
         max_linear_iterations, eta: conjugate-gradient limits (stop at ‖residual‖ ≤ eta ‖rhs‖, as
             Ceres's forcing sequence).
-        verbose: log one line per iteration (logger ``photogram.ba.solver``, INFO).
+        verbose (of the trust region): log one line per evaluated step (logger ``photogram.ba.solver``,
+            INFO; ``photogram.ba.projective`` for projective BA).
     """
 
     loss: RobustLoss = field(default_factory=RobustLoss)
     prior_loss: RobustLoss = field(default_factory=RobustLoss)
-    max_iterations: int = 50
-    function_tolerance: float = 1e-6
-    gradient_tolerance: float = 1e-10
-    parameter_tolerance: float = 1e-8
-    initial_trust_region_radius: float = 1e4
-    max_trust_region_radius: float = 1e16
-    min_trust_region_radius: float = 1e-32
     min_diagonal: float = 1e-6
     max_diagonal: float = 1e32
-    min_relative_decrease: float = 1e-3
     linear_solver: str = "auto"
     max_linear_iterations: int = 500
     eta: float = 0.1
-    verbose: bool = False
-
-
-@dataclass
-class IterationLog:
-    iteration: int
-    cost: float
-    cost_change: float
-    gradient_max_norm: float
-    step_norm: float
-    trust_region_radius: float
-    accepted: bool
-    seconds: float
-    cumulative_seconds: float  # since the start of the solve, setup included (as Ceres's log)
 
 
 @dataclass
@@ -111,6 +96,75 @@ class BundleSummary:
                 f"{self.seconds_total:.2f} s (linearize {self.seconds_linearize:.2f}, schur {self.seconds_schur:.2f}, "
                 f"solve {self.seconds_solve:.2f}, evaluate {self.seconds_evaluate:.2f}); "
                 f"{self.num_invalid_observations} of {self.num_observations} observations invalid")
+
+    @classmethod
+    def from_result(cls, result: TrustRegionResult, start_time: float, seconds_first_linearize: float,
+                    num_observations: int, num_invalid_observations: int) -> BundleSummary:
+        """The summary of a :func:`~photogram.optim.trust_region.minimize` run begun at ``start_time``
+        (``time.perf_counter()``), whose first linearisation the caller made (and timed)."""
+        return cls(result.initial_cost, result.final_cost, result.num_iterations, result.num_successful_steps,
+                   result.termination, time.perf_counter() - start_time,
+                   seconds_first_linearize + result.seconds_linearize, result.seconds_system, result.seconds_solve,
+                   result.seconds_evaluate, num_observations, num_invalid_observations, result.iterations)
+
+
+@dataclass
+class SchurSystem:
+    """The damped normal equations after eliminating the points (the driver's damped system).
+
+    Attributes:
+        Vinv: (N', 3, 3) inverses of the damped point blocks; g_p: (N', 3) point gradients;
+            g_c: (D,) camera-side gradient.
+        S, rhs: (D, D) reduced camera system and its right-hand side (dense solvers), or None.
+        damping: (D,) camera-side damping and U0: (D, D) sparse prior terms (iterative solver), or None.
+    """
+
+    Vinv: np.ndarray
+    g_p: np.ndarray
+    g_c: np.ndarray
+    S: np.ndarray | None = None
+    rhs: np.ndarray | None = None
+    damping: np.ndarray | None = None
+    U0: scipy.sparse.csr_matrix | None = None
+
+    @property
+    def gradient_max_norm(self) -> float:
+        """‖g‖∞ over the camera-side and point parameters."""
+        return max(float(np.max(np.abs(self.g_c), initial=0.0)), float(np.max(np.abs(self.g_p), initial=0.0)))
+
+
+@dataclass
+class SchurStep:
+    """A step of the Schur-complement solvers (the driver's step).
+
+    Attributes:
+        delta_cam: (D,) camera-side update; delta_pt: (N', 3) update of the free points.
+        predicted_decrease: the decrease of the cost's local (Gauss–Newton, robustified) model.
+        chart: what the update is expressed in when that depends on the state (projective BA: the
+            tangent bases of the cameras and points); None otherwise.
+    """
+
+    delta_cam: np.ndarray
+    delta_pt: np.ndarray
+    predicted_decrease: float
+    chart: object = None
+
+    @property
+    def norm(self) -> float:
+        """‖δ‖ over all parameters."""
+        return float(np.sqrt(self.delta_cam @ self.delta_cam + np.sum(self.delta_pt * self.delta_pt)))
+
+
+def dense_schur_solve(S: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+    """(D,) δc with S δc = −rhs by Cholesky; None when S is not positive definite or δc is not finite."""
+    if len(rhs) == 0:
+        return np.zeros(0)
+    try:
+        factor = scipy.linalg.cho_factor(S, lower=True, check_finite=False)
+        delta_cam = scipy.linalg.cho_solve(factor, -rhs, check_finite=False)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    return delta_cam if np.all(np.isfinite(delta_cam)) else None
 
 
 @dataclass
@@ -210,142 +264,111 @@ def bundle_adjust(problem: BundleProblem, options: BundleOptions | None = None) 
 SINGLE_THREAD_BLAS_BELOW = 3000
 
 
+@dataclass
+class _Linearized:
+    """The metric problem linearised at a state: residuals and Jacobians, IRLS weights, prior terms,
+    the cost ½ Σ ρ (observations and priors) and the state's norm."""
+
+    lin: Linearization
+    weights: np.ndarray
+    prior_terms: list
+    cost: float
+    parameter_norm: float
+
+
+class _MetricBundle:
+    """The metric bundle problem as the trust-region driver's problem
+    (:class:`~photogram.optim.trust_region.TrustRegionProblem`, states :class:`_State`)."""
+
+    def __init__(self, problem: BundleProblem, layout: ParameterLayout, options: BundleOptions) -> None:
+        if options.linear_solver not in ("auto", "dense_schur", "iterative_schur"):
+            raise ValueError(f"unknown linear_solver {options.linear_solver!r}; use auto, dense_schur or "
+                             "iterative_schur")
+        self.problem, self.layout, self.options = problem, layout, options
+        self.free_points = layout.point_index >= 0
+        self.num_free_points = int(self.free_points.sum())
+        self.obs_point = layout.point_index[problem.point_index]
+        point_ptr, self.point_obs = point_observation_lists(
+            np.where(self.obs_point >= 0, self.obs_point, self.num_free_points), self.num_free_points + 1)
+        self.point_ptr = point_ptr[:self.num_free_points + 1]
+        self.priors = _Priors(problem, layout, options.prior_loss)
+        self.iterative = options.linear_solver == "iterative_schur" or (
+            options.linear_solver == "auto" and layout.num_camera_params >= SINGLE_THREAD_BLAS_BELOW)
+        self.blocks = _camera_blocks(layout) if self.iterative else None
+
+    def linearize(self, state: _State) -> _Linearized:
+        lin = linearize(self.problem, self.layout, state.rotations, state.translations, state.points,
+                        state.intrinsics)
+        cost, weights = _cost_and_weights(lin.residuals, lin.valid, self.options.loss)
+        prior_terms, prior_cost = self.priors.evaluate(state.rotations, state.translations)
+        cost += prior_cost
+        x_norm = float(np.sqrt(np.sum(state.translations**2) + np.sum(state.points[self.free_points] ** 2)
+                               + sum(float(np.sum(p**2)) for p in state.intrinsics)))
+        return _Linearized(lin, weights, prior_terms, cost, x_norm)
+
+    def damped_system(self, at: _Linearized, radius: float) -> SchurSystem:
+        lin, layout, options = at.lin, self.layout, self.options
+        U0, g0 = self.priors.normal_equations(at.prior_terms, layout.num_camera_params)
+        if self.iterative:
+            Vinv, g_p, g_c, damping = point_blocks(
+                lin.residuals, at.weights, lin.camera_jacobian, layout.obs_index, lin.point_jacobian, self.obs_point,
+                layout.num_camera_params, self.num_free_points, 1.0 / radius, options.min_diagonal,
+                options.max_diagonal, U0.diagonal(), g0)
+            return SchurSystem(Vinv, g_p, g_c, damping=damping, U0=U0)
+        S, rhs, Vinv, g_p, g_c = reduced_camera_system(
+            lin.residuals, at.weights, lin.camera_jacobian, layout.obs_index, lin.point_jacobian, self.obs_point,
+            self.point_ptr, self.point_obs, layout.num_camera_params, self.num_free_points, 1.0 / radius,
+            options.min_diagonal, options.max_diagonal, U0.toarray(), g0)
+        return SchurSystem(Vinv, g_p, g_c, S=S, rhs=rhs)
+
+    def solve(self, at: _Linearized, system: SchurSystem) -> SchurStep | None:
+        lin, layout = at.lin, self.layout
+        if self.iterative:
+            delta_cam = _iterative_schur_step(lin, at.weights, layout, self.obs_point, system.Vinv, system.g_p,
+                                              system.g_c, system.damping, system.U0, self.blocks, self.options)
+        else:
+            delta_cam = dense_schur_solve(system.S, system.rhs)
+        if delta_cam is None:
+            return None
+        delta_pt = back_substitute(delta_cam, at.weights, lin.camera_jacobian, layout.obs_index, lin.point_jacobian,
+                                   self.point_ptr, self.point_obs, system.Vinv, system.g_p)
+        predicted = model_cost_decrease(lin.residuals, at.weights, lin.camera_jacobian, layout.obs_index,
+                                        lin.point_jacobian, self.obs_point, delta_cam, delta_pt)
+        predicted += self.priors.model_decrease(at.prior_terms, delta_cam)
+        return SchurStep(delta_cam, delta_pt, predicted)
+
+    def apply(self, state: _State, step: SchurStep) -> _State:
+        return _apply_step(state, self.layout, step.delta_cam, step.delta_pt, self.free_points)
+
+    def cost(self, candidate: _State, at: _Linearized) -> float:
+        trial = linearize(self.problem, self.layout, candidate.rotations, candidate.translations, candidate.points,
+                          candidate.intrinsics, jacobians=False)
+        # observations that became invalid count as outliers at the largest residual seen (no free lunch)
+        new_cost, _ = _cost_and_weights(trial.residuals, trial.valid & at.lin.valid, self.options.loss)
+        return new_cost + self.priors.evaluate(candidate.rotations, candidate.translations, jacobians=False)[1]
+
+
 def _bundle_adjust(problem: BundleProblem, layout: ParameterLayout, options: BundleOptions) -> BundleSummary:
     start_time = time.perf_counter()
-    free_points = layout.point_index >= 0
-    num_free_points = int(free_points.sum())
-    obs_point = layout.point_index[problem.point_index]
-    point_ptr, point_obs = point_observation_lists(np.where(obs_point >= 0, obs_point, num_free_points),
-                                                   num_free_points + 1)
-    point_ptr = point_ptr[:num_free_points + 1]
+    bundle = _MetricBundle(problem, layout, options)
     state = _State(problem.rotations.copy(), problem.translations.copy(), problem.points.copy(),
                    [c.params.copy() for c in problem.cameras])
-    t_lin = t_schur = t_solve = t_eval = 0.0
-
     tic = time.perf_counter()
-    lin = linearize(problem, layout, state.rotations, state.translations, state.points, state.intrinsics)
-    t_lin += time.perf_counter() - tic
-    priors = _Priors(problem, layout, options.prior_loss)
-    if options.linear_solver not in ("auto", "dense_schur", "iterative_schur"):
-        raise ValueError(f"unknown linear_solver {options.linear_solver!r}; use auto, dense_schur or iterative_schur")
-    iterative = options.linear_solver == "iterative_schur" or (
-        options.linear_solver == "auto" and layout.num_camera_params >= SINGLE_THREAD_BLAS_BELOW)
-    blocks = _camera_blocks(layout) if iterative else None
-    prior_terms, prior_cost = priors.evaluate(state.rotations, state.translations)
-    cost, weights = _cost_and_weights(lin.residuals, lin.valid, options.loss)
-    cost += prior_cost
-    initial_cost = cost
-    invalid_at_start = int((~lin.valid).sum())
+    first = bundle.linearize(state)
+    t_first = time.perf_counter() - tic
+    invalid_at_start = int((~first.lin.valid).sum())
     if invalid_at_start:
         logger.warning("bundle adjustment: %d of %d observations are behind their camera or not finite; excluded",
                        invalid_at_start, problem.num_observations)
-    mu = options.initial_trust_region_radius
-    nu = 2.0
-    history: list[IterationLog] = []
-    termination = "no iterations"
-    successful = 0
-    iteration = 0
-    for iteration in range(1, options.max_iterations + 1):
-        it_start = time.perf_counter()
-        tic = time.perf_counter()
-        U0, g0 = priors.normal_equations(prior_terms, layout.num_camera_params)
-        if iterative:
-            Vinv, g_p, g_c, damping = point_blocks(
-                lin.residuals, weights, lin.camera_jacobian, layout.obs_index, lin.point_jacobian, obs_point,
-                layout.num_camera_params, num_free_points, 1.0 / mu, options.min_diagonal, options.max_diagonal,
-                U0.diagonal(), g0)
-        else:
-            S, rhs, Vinv, g_p, g_c = reduced_camera_system(
-                lin.residuals, weights, lin.camera_jacobian, layout.obs_index, lin.point_jacobian, obs_point,
-                point_ptr, point_obs, layout.num_camera_params, num_free_points, 1.0 / mu, options.min_diagonal,
-                options.max_diagonal, U0.toarray(), g0)
-        t_schur += time.perf_counter() - tic
-        gradient_norm = max(float(np.max(np.abs(g_c), initial=0.0)), float(np.max(np.abs(g_p), initial=0.0)))
-        if gradient_norm < options.gradient_tolerance:
-            termination = "gradient tolerance reached"
-            iteration -= 1
-            break
-        tic = time.perf_counter()
-        if iterative:
-            delta_cam = _iterative_schur_step(lin, weights, layout, obs_point, Vinv, g_p, g_c, damping, U0, blocks,
-                                              options)
-            solved = delta_cam is not None
-        else:
-            try:
-                factor = scipy.linalg.cho_factor(S, lower=True, check_finite=False)
-                delta_cam = scipy.linalg.cho_solve(factor, -rhs, check_finite=False)
-                solved = bool(np.all(np.isfinite(delta_cam)))
-            except (np.linalg.LinAlgError, ValueError):
-                solved = False
-        t_solve += time.perf_counter() - tic
-        if not solved:
-            mu /= nu
-            nu *= 2.0
-            history.append(IterationLog(iteration, cost, 0.0, gradient_norm, 0.0, mu, False,
-                                        time.perf_counter() - it_start, time.perf_counter() - start_time))
-            if mu < options.min_trust_region_radius:
-                termination = "trust region radius below minimum"
-                break
-            continue
-        delta_pt = back_substitute(delta_cam, weights, lin.camera_jacobian, layout.obs_index, lin.point_jacobian,
-                                   point_ptr, point_obs, Vinv, g_p)
-        step_norm = float(np.sqrt(delta_cam @ delta_cam + np.sum(delta_pt * delta_pt)))
-        x_norm = float(np.sqrt(np.sum(state.translations**2) + np.sum(state.points[free_points] ** 2)
-                               + sum(float(np.sum(p**2)) for p in state.intrinsics)))
-        if step_norm <= options.parameter_tolerance * (x_norm + options.parameter_tolerance):
-            termination = "parameter tolerance reached"
-            break
-        predicted = model_cost_decrease(lin.residuals, weights, lin.camera_jacobian, layout.obs_index,
-                                        lin.point_jacobian, obs_point, delta_cam, delta_pt)
-        predicted += priors.model_decrease(prior_terms, delta_cam)
-        candidate = _apply_step(state, layout, delta_cam, delta_pt, free_points)
-        tic = time.perf_counter()
-        trial = linearize(problem, layout, candidate.rotations, candidate.translations, candidate.points,
-                          candidate.intrinsics, jacobians=False)
-        t_eval += time.perf_counter() - tic
-        # observations that became invalid count as outliers at the largest residual seen (no free lunch)
-        new_cost, _ = _cost_and_weights(trial.residuals, trial.valid & lin.valid, options.loss)
-        new_cost += priors.evaluate(candidate.rotations, candidate.translations, jacobians=False)[1]
-        actual = cost - new_cost
-        ratio = actual / predicted if predicted > 0 else -1.0
-        accepted = np.isfinite(new_cost) and ratio > options.min_relative_decrease
-        history.append(IterationLog(iteration, new_cost if accepted else cost, actual, gradient_norm, step_norm, mu,
-                                    bool(accepted), time.perf_counter() - it_start, time.perf_counter() - start_time))
-        if options.verbose:
-            logger.info("iter %3d cost %.6e change %+.3e |g| %.3e |step| %.3e radius %.3e %s %.3fs", iteration,
-                        history[-1].cost, actual, gradient_norm, step_norm, mu,
-                        "accepted" if accepted else "rejected", history[-1].seconds)
-        if accepted:
-            successful += 1
-            mu = min(mu / max(1.0 / 3.0, 1.0 - (2.0 * ratio - 1.0) ** 3), options.max_trust_region_radius)
-            nu = 2.0
-            state = candidate
-            relative_change = actual / cost if cost > 0 else 0.0
-            tic = time.perf_counter()
-            lin = linearize(problem, layout, state.rotations, state.translations, state.points, state.intrinsics)
-            t_lin += time.perf_counter() - tic
-            cost, weights = _cost_and_weights(lin.residuals, lin.valid, options.loss)
-            prior_terms, prior_cost = priors.evaluate(state.rotations, state.translations)
-            cost += prior_cost
-            if relative_change < options.function_tolerance:
-                termination = "function tolerance reached"
-                break
-        else:
-            mu /= nu
-            nu *= 2.0
-            if mu < options.min_trust_region_radius:
-                termination = "trust region radius below minimum"
-                break
-    else:
-        termination = "maximum iterations reached"
-
+    result = minimize(bundle, state, options, linearization=first, start_time=start_time, logger=logger)
+    state = result.state
     problem.rotations[:] = state.rotations
     problem.translations[:] = state.translations
     problem.points[:] = state.points
     for camera, params in zip(problem.cameras, state.intrinsics, strict=True):
         camera.params[:] = params
-    return BundleSummary(initial_cost, cost, iteration, successful, termination, time.perf_counter() - start_time,
-                         t_lin, t_schur, t_solve, t_eval, problem.num_observations, int((~lin.valid).sum()), history)
+    return BundleSummary.from_result(result, start_time, t_first, problem.num_observations,
+                                     int((~result.linearization.lin.valid).sum()))
 
 
 def _camera_blocks(layout: ParameterLayout) -> tuple[np.ndarray, np.ndarray]:

@@ -1,5 +1,9 @@
 """Camera calibration from planar boards: detection, intrinsics, stereo, hand–eye, synthetic views.
 
+Owns camera calibration from images of a known planar target, with OpenCV's calib3d underneath, and
+its camera files and pictures. It builds on camera, geometry and io; no pipeline stage calls it (the
+``calibrate`` command does, and undistortion and the thermal plots borrow its writers).
+
 * :mod:`~photogram.calibration.chessboard`: :class:`Board` (chessboard / circle grids) and detection
   with sub-pixel refinement;
 * :mod:`~photogram.calibration.intrinsics`: ``cv2.calibrateCamera`` with a choice of distortion model,

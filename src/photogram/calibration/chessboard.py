@@ -33,7 +33,7 @@ import cv2
 import numpy as np
 
 from photogram.camera.pixels import pixels_from_opencv
-from photogram.io.images import ImageReadError, _to_gray_u8, read_image
+from photogram.io.images import ImageReadError, read_image, to_gray_u8
 
 __all__ = [
     "BOARD_KINDS",
@@ -178,7 +178,7 @@ def detect_board(image: np.ndarray, board: Board, *, name: str = "", refine: boo
     image = np.asarray(image)
     if image.ndim not in (2, 3) or image.size == 0:
         raise ValueError(f"{name or 'image'}: expected an (H, W) or (H, W, C) image, got shape {image.shape}")
-    gray = _to_gray_u8(image)
+    gray = to_gray_u8(image)
     size = (int(gray.shape[1]), int(gray.shape[0]))
     pattern = board.pattern_size
     if board.kind != "chessboard":

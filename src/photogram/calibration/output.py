@@ -25,7 +25,7 @@ import numpy as np
 
 from photogram.camera import Camera
 from photogram.io.atomic import atomic_write_text
-from photogram.io.colmap_model import _cameras_text
+from photogram.io.colmap_model import cameras_text
 
 __all__ = ["camera_file_paths", "opencv_yaml_text", "write_colmap_camera", "write_opencv_yaml"]
 
@@ -104,7 +104,7 @@ def write_colmap_camera(path: str | os.PathLike, camera: Camera, camera_id: int 
     path = Path(path)
     cam = camera.copy()
     cam.camera_id = camera_id
-    atomic_write_text(path, _cameras_text({camera_id: cam}))
+    atomic_write_text(path, cameras_text({camera_id: cam}))
     return path
 
 

@@ -14,23 +14,12 @@ from photogram.calibration.chessboard import Board, BoardDetection
 from photogram.calibration.intrinsics import CalibrationResult
 from photogram.camera import Camera
 from photogram.camera.pixels import pixels_to_opencv
-from photogram.io.atomic import atomic_write_bytes
-from photogram.io.images import ImageReadError, read_image
+from photogram.io.images import ImageReadError, read_image, write_png
 
 __all__ = ["distortion_displacement", "draw_corners_mosaic", "draw_distortion_field", "draw_view_errors",
            "write_png"]
 
 _GREEN, _RED, _WHITE, _BLACK = (60, 200, 60), (40, 40, 230), (255, 255, 255), (0, 0, 0)
-
-
-def write_png(path: str | os.PathLike, image: np.ndarray) -> Path:
-    """Encode ``image`` (BGR or gray uint8) as PNG and write it atomically."""
-    ok, data = cv2.imencode(".png", image)
-    if not ok:
-        raise ValueError(f"{path}: PNG encoding failed")
-    path = Path(path)
-    atomic_write_bytes(path, data.tobytes())
-    return path
 
 
 def _text(img: np.ndarray, text: str, org: tuple[int, int], scale: float = 0.5, color=_WHITE) -> None:

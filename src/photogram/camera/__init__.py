@@ -1,5 +1,8 @@
 """photogram.camera: COLMAP-compatible camera models, the Camera record and the OpenCV pixel boundary.
 
+Owns the camera models and the one place where OpenCV pixel coordinates are converted. It imports no
+other photogram package, so every layer can use it.
+
 - :mod:`.models`: stateless camera model classes (projection + distortion, analytic Jacobians,
   generic iterative undistortion) and the registry keyed by COLMAP name and id.
 - :mod:`.camera`: :class:`Camera` (model name, image size, parameters) with conversions to and

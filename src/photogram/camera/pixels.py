@@ -16,6 +16,10 @@ their principal point::
     K_photogram = T @ K_opencv,   T = [[1, 0, 0.5], [0, 1, 0.5], [0, 0, 1]]
     (cx, cy)_photogram = (cx, cy)_opencv + 0.5
 
+and a homography between two images (``cv2.warpPerspective``, ``cv2.getPerspectiveTransform``) is
+conjugated by the same shift: ``H_opencv = T⁻¹ @ H_photogram @ T``. The centre of pixel (column i,
+row j) is (i + 0.5, j + 0.5) (:func:`pixel_centers` gives them along one axis).
+
 Focal lengths, distortion coefficients and normalised camera coordinates are the same in both
 conventions. Every call into OpenCV (``cv2.projectPoints``, ``cv2.undistortPoints``, ``cv2.fisheye``,
 feature detectors returning keypoints, ...) should convert with these helpers and nowhere else.
@@ -31,12 +35,19 @@ __all__ = [
     "OPENCV_PIXEL_OFFSET",
     "calibration_matrix_from_opencv",
     "calibration_matrix_to_opencv",
+    "homography_from_opencv",
+    "homography_to_opencv",
+    "pixel_centers",
     "pixels_from_opencv",
     "pixels_to_opencv",
 ]
 
 #: Offset added to an OpenCV pixel coordinate to get the photogram/COLMAP coordinate (pixels).
 OPENCV_PIXEL_OFFSET = 0.5
+
+#: T, photogram pixels from OpenCV pixels in homogeneous coordinates, and its inverse.
+_FROM_OPENCV = np.array([[1.0, 0.0, OPENCV_PIXEL_OFFSET], [0.0, 1.0, OPENCV_PIXEL_OFFSET], [0.0, 0.0, 1.0]])
+_TO_OPENCV = np.array([[1.0, 0.0, -OPENCV_PIXEL_OFFSET], [0.0, 1.0, -OPENCV_PIXEL_OFFSET], [0.0, 0.0, 1.0]])
 
 
 def _as_pixels(xy: np.ndarray) -> np.ndarray:
@@ -46,10 +57,10 @@ def _as_pixels(xy: np.ndarray) -> np.ndarray:
     return arr
 
 
-def _as_calibration_matrix(K: np.ndarray) -> np.ndarray:
+def _as_calibration_matrix(K: np.ndarray, what: str = "calibration matrix") -> np.ndarray:
     arr = np.asarray(K, dtype=np.float64)
     if arr.shape != (3, 3):
-        raise ValueError(f"calibration matrix must have shape (3, 3), got {arr.shape}")
+        raise ValueError(f"{what} must have shape (3, 3), got {arr.shape}")
     return arr
 
 
@@ -86,9 +97,7 @@ def calibration_matrix_from_opencv(K: np.ndarray) -> np.ndarray:
         (3, 3) float64 matrix ``T @ K`` with ``T = [[1, 0, .5], [0, 1, .5], [0, 0, 1]]``: for the
         usual ``K`` with last row (0, 0, 1) this adds 0.5 to cx and cy and leaves the rest unchanged.
     """
-    K = _as_calibration_matrix(K)
-    T = np.array([[1.0, 0.0, OPENCV_PIXEL_OFFSET], [0.0, 1.0, OPENCV_PIXEL_OFFSET], [0.0, 0.0, 1.0]])
-    return T @ K
+    return _FROM_OPENCV @ _as_calibration_matrix(K)
 
 
 def calibration_matrix_to_opencv(K: np.ndarray) -> np.ndarray:
@@ -100,6 +109,38 @@ def calibration_matrix_to_opencv(K: np.ndarray) -> np.ndarray:
         (3, 3) float64 matrix ``T^-1 @ K``: for the usual ``K`` with last row (0, 0, 1) this subtracts
         0.5 from cx and cy and leaves the rest unchanged.
     """
-    K = _as_calibration_matrix(K)
-    T_inv = np.array([[1.0, 0.0, -OPENCV_PIXEL_OFFSET], [0.0, 1.0, -OPENCV_PIXEL_OFFSET], [0.0, 0.0, 1.0]])
-    return T_inv @ K
+    return _TO_OPENCV @ _as_calibration_matrix(K)
+
+
+def homography_to_opencv(H: np.ndarray) -> np.ndarray:
+    """Convert a homography between photogram/COLMAP pixel coordinates to the OpenCV convention.
+
+    Args:
+        H: (3, 3) ``x_dst ~ H x_src``, both images in photogram/COLMAP pixels.
+    Returns:
+        (3, 3) float64 ``T^-1 @ H @ T``: the same map between OpenCV pixels (what
+        ``cv2.warpPerspective`` takes); not rescaled.
+    """
+    return _TO_OPENCV @ _as_calibration_matrix(H, "homography") @ _FROM_OPENCV
+
+
+def homography_from_opencv(H: np.ndarray) -> np.ndarray:
+    """Convert a homography between OpenCV pixel coordinates to the photogram/COLMAP convention.
+
+    Args:
+        H: (3, 3) ``x_dst ~ H x_src``, both images in OpenCV pixels (e.g. ``cv2.findHomography``).
+    Returns:
+        (3, 3) float64 ``T @ H @ T^-1``; not rescaled.
+    """
+    return _FROM_OPENCV @ _as_calibration_matrix(H, "homography") @ _TO_OPENCV
+
+
+def pixel_centers(count: int) -> np.ndarray:
+    """The photogram/COLMAP coordinates of the centres of ``count`` pixels along one image axis.
+
+    Args:
+        count: number of pixels (the image width for x, its height for y).
+    Returns:
+        (count,) float64 ``[0.5, 1.5, ..., count - 0.5]``: pixel index (the OpenCV centre) + 0.5.
+    """
+    return np.arange(count) + OPENCV_PIXEL_OFFSET

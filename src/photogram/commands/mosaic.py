@@ -124,23 +124,6 @@ def expand_images(inputs: list[str]) -> list[Path]:
     return paths
 
 
-def _write_image(path: str, image) -> None:
-    """Encode ``image`` by the extension of ``path`` and write it atomically (ValueError naming the file)."""
-    import cv2
-
-    from photogram.io.atomic import atomic_write_bytes
-
-    suffix = Path(path).suffix.lower() or ".png"
-    try:
-        ok, data = cv2.imencode(suffix, image)
-    except cv2.error as err:
-        raise ValueError(f"{path}: OpenCV cannot encode this {image.dtype} image with {image.ndim} dimension(s) "
-                         f"as {suffix}: {' '.join(str(err).split())}") from None
-    if not ok:
-        raise ValueError(f"{path}: OpenCV cannot encode a {suffix} image")
-    atomic_write_bytes(path, data.tobytes())
-
-
 def _cmd_mosaic(args: argparse.Namespace) -> int:
     with _opencv_errors():
         return _mosaic(args)
@@ -158,7 +141,7 @@ def _mosaic(args: argparse.Namespace) -> int:
 
     from photogram.features.sift import SiftOptions
     from photogram.io.atomic import atomic_write_json
-    from photogram.io.images import read_image
+    from photogram.io.images import read_image, write_image
     from photogram.mosaic import MosaicOptions, build_mosaic
 
     if not args.quiet:
@@ -174,7 +157,7 @@ def _mosaic(args: argparse.Namespace) -> int:
                             global_adjustment=not args.no_adjust, blend=args.blend, bands=args.bands,
                             scale=args.scale, affine=args.affine)
     result = build_mosaic(images, options)
-    _write_image(args.output, result.image)
+    write_image(args.output, result.image)  # the format by the extension
     names = [p.name for p in paths]
     print(f"photogram mosaic: {sum(h is not None for h in result.homographies)}/{len(paths)} images, reference "
           f"{names[result.reference]}, {result.image.shape[1]}x{result.image.shape[0]} px -> {args.output}")
@@ -207,7 +190,7 @@ def _orthophoto(args: argparse.Namespace) -> int:
 
     from photogram.io.atomic import atomic_write_json
     from photogram.io.colmap_model import read_model, write_model
-    from photogram.io.images import read_image
+    from photogram.io.images import read_image, write_image
     from photogram.mosaic import orthophoto
     from photogram.sfm.planar import fit_plane, plane_from_world, transform_to_plane_frame
 
@@ -223,7 +206,7 @@ def _orthophoto(args: argparse.Namespace) -> int:
     T = plane_from_world(plane, xyz, centers)
     pixels = {i: read_image(Path(args.images) / rec.images[i].name) for i in ids}
     ortho, info = orthophoto(rec, pixels, T, gsd=args.gsd, method=args.blend)
-    _write_image(args.output, ortho)
+    write_image(args.output, ortho)
     inlier_fraction = plane.num_inliers / max(len(xyz), 1)
     print(f"photogram orthophoto: {len(ids)} images on the plane fitted to {plane.num_inliers}/{len(xyz)} points "
           f"({inlier_fraction:.0%}, rms {plane.rms:.4g}); GSD {info['gsd']:.4g} units/px, "

@@ -163,13 +163,14 @@ def write_report(folder: Path, trainer, evaluation: dict | None, name: str = "ra
     import numpy as np
 
     from photogram.io.atomic import atomic_write_json
-    from photogram.radiance.train import _background, evaluate_views
+    from photogram.radiance.train import background_color, evaluate_views
 
     folder.mkdir(parents=True, exist_ok=True)
     if evaluation is None:
         subset = trainer.views.subset(trainer.views.names()[:2])
         evaluation = evaluate_views(trainer.field, trainer.occupancy, subset,
-                                    _background(trainer.config.render_background), trainer.delta, trainer.extra_stats)
+                                    background_color(trainer.config.render_background), trainer.delta,
+                                    trainer.extra_stats)
         which = "training views (no held-out views given)"
     else:
         which = "held-out views"
@@ -180,7 +181,7 @@ def write_report(folder: Path, trainer, evaluation: dict | None, name: str = "ra
     if trainer.curve:
         doc["curve"] = {"x": [c[0] for c in trainer.curve], "psnr": [round(c[1], 3) for c in trainer.curve],
                         "xlabel": "training time (s)", "ylabel": "PSNR (dB)"}
-    bg = _background(trainer.config.render_background).numpy()
+    bg = background_color(trainer.config.render_background).numpy()
     by_name = {v.name: v for v in trainer.views.views}
     if trainer.eval_views is not None:
         by_name.update({v.name: v for v in trainer.eval_views.views})
@@ -233,7 +234,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
     from photogram.radiance.metrics import psnr, ssim
     from photogram.radiance.rays import SceneBox, orbit_poses
     from photogram.radiance.sampling import OccupancyGrid
-    from photogram.radiance.train import _background, load_checkpoint, render_view
+    from photogram.radiance.train import background_color, load_checkpoint, render_view
 
     torch.set_num_threads(max(1, args.threads))
     state = load_checkpoint(args.checkpoint)
@@ -242,7 +243,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
         field.eval()
     occupancy = None if state["occupancy"] is None else OccupancyGrid.from_state_dict(state["occupancy"])
     box = SceneBox(np.array(state["box"]["lo"]), np.array(state["box"]["hi"]))
-    background = _background(state["config"]["render_background"])
+    background = background_color(state["config"]["render_background"])
     max_size = args.max_size or (state.get("meta") or {}).get("max_size")
     names = parse_names(args.frames)
     source = args.transforms or args.workspace

@@ -92,15 +92,13 @@ def mesh_picture(vertices: np.ndarray, faces: np.ndarray, colors: np.ndarray | N
 
 
 def write_picture(path: str | os.PathLike, image: np.ndarray, title: str | None = None) -> None:
-    """Write a BGR picture as PNG (atomically), with an optional one-line title drawn on it."""
-    from photogram.io.atomic import atomic_write_bytes
+    """Write a BGR picture as PNG (atomically, :func:`photogram.io.images.write_png`), with an optional
+    one-line title drawn on it."""
+    from photogram.io.images import write_png
 
     img = image.copy()
     if title:
         (tw, th), _ = cv2.getTextSize(title, cv2.FONT_HERSHEY_SIMPLEX, 0.6, 1)
         cv2.rectangle(img, (4, 4), (16 + tw, 14 + th), (255, 255, 255), -1)
         cv2.putText(img, title, (10, 9 + th), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (0, 0, 0), 1, cv2.LINE_AA)
-    ok, data = cv2.imencode(".png", img)
-    if not ok:
-        raise ValueError(f"{path}: PNG encoding failed")
-    atomic_write_bytes(path, data.tobytes())
+    write_png(path, img)

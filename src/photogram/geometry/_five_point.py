@@ -70,7 +70,8 @@ def _product_table() -> np.ndarray:
     return np.array(rows, dtype=np.int64)
 
 
-_PRODUCT = _product_table()
+#: the monomial product table of :func:`_product_table` (the ``table`` argument of the kernels)
+PRODUCT = _product_table()
 
 
 @njit(cache=True)
@@ -120,7 +121,7 @@ def five_point_essentials(x1: np.ndarray, x2: np.ndarray, table: np.ndarray) -> 
 
     Args:
         x1, x2: (5, 2) normalised image coordinates (x2ᵀ E x1 = 0).
-        table: the monomial product table (pass ``_PRODUCT``).
+        table: the monomial product table (pass ``PRODUCT``).
     Returns:
         (M, 3, 3), M ≤ 10 real solutions, each with unit Frobenius norm.
     """
@@ -202,4 +203,4 @@ def five_point_essentials(x1: np.ndarray, x2: np.ndarray, table: np.ndarray) -> 
 def solve_five_point(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     """Python entry point: (5, 2), (5, 2) normalised coordinates -> (M, 3, 3) essential matrices."""
     return five_point_essentials(np.ascontiguousarray(x1, dtype=np.float64),
-                                 np.ascontiguousarray(x2, dtype=np.float64), _PRODUCT)
+                                 np.ascontiguousarray(x2, dtype=np.float64), PRODUCT)

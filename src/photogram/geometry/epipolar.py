@@ -21,7 +21,8 @@ from photogram.geometry.rigid import Rigid3
 from photogram.geometry.rotation import skew, so3_exp
 from photogram.robust.losses import loss_rho_weight
 
-_W = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+#: W of the decomposition E = U diag(1, 1, 0) Vᵀ into R = U W Vᵀ or U Wᵀ Vᵀ (H&Z Result 9.19)
+ESSENTIAL_W = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _check_pair(x1: np.ndarray, x2: np.ndarray, min_points: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -92,7 +93,8 @@ def _epipolar_terms(F: np.ndarray, u1: float, v1: float, u2: float, v2: float
 
 
 @njit(cache=True, fastmath=False)
-def _sampson_abs(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+def sampson_abs(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """Kernel of :func:`sampson_distance`: (N,) |Sampson distance| of x1, x2 (N, 2) to F (3, 3); no checks."""
     n = x1.shape[0]
     out = np.empty(n)
     for i in range(n):
@@ -103,7 +105,9 @@ def _sampson_abs(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True, fastmath=False)
-def _sampson_msac(F: np.ndarray, x1: np.ndarray, x2: np.ndarray, scale: float, max_error: float) -> tuple[float, int]:
+def sampson_msac(F: np.ndarray, x1: np.ndarray, x2: np.ndarray, scale: float, max_error: float) -> tuple[float, int]:
+    """(MSAC score, inlier count) of F (3, 3) on x1, x2 (N, 2): squared Sampson errors times ``scale``²,
+    each capped at ``max_error``²."""
     n = x1.shape[0]
     t2 = max_error * max_error
     s2 = scale * scale
@@ -131,7 +135,7 @@ def sampson_distance(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarra
         (N,) |x2ᵀFx1| / ‖(Fx1)₁,₂, (Fᵀx2)₁,₂‖, in the units of the points; inf where undefined.
     """
     a, b = _check_pair(x1, x2)
-    return _sampson_abs(np.ascontiguousarray(F, dtype=np.float64), np.ascontiguousarray(a),
+    return sampson_abs(np.ascontiguousarray(F, dtype=np.float64), np.ascontiguousarray(a),
                         np.ascontiguousarray(b))
 
 
@@ -192,7 +196,9 @@ def fundamental_8point(x1: np.ndarray, x2: np.ndarray) -> np.ndarray | None:
 
 
 @njit(cache=True)
-def _hartley_normalise(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def hartley_normalise(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`photogram.geometry.normalization.hartley_normalization` in numba (for other kernels):
+    (normalised (N, 2), T (3, 3)), centroid at the origin and mean distance √2; no input checks."""
     n = x.shape[0]
     cx, cy = 0.0, 0.0
     for i in range(n):
@@ -213,14 +219,17 @@ def _hartley_normalise(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return out, T
 
 
-# det(F2 + a D) = c3 a³ + c2 a² + c1 a + c0 is recovered exactly from its values at a = -1, 0, 1, 2.
-_CUBIC_FROM_SAMPLES = np.linalg.inv(np.vander(np.array([-1.0, 0.0, 1.0, 2.0]), 4))
+#: det(F2 + a D) = c3 a³ + c2 a² + c1 a + c0 is recovered exactly from its values at a = -1, 0, 1, 2:
+#: (c3, c2, c1, c0) = CUBIC_FROM_SAMPLES @ values (the last argument of :func:`seven_point`).
+CUBIC_FROM_SAMPLES = np.linalg.inv(np.vander(np.array([-1.0, 0.0, 1.0, 2.0]), 4))
 
 
 @njit(cache=True)
-def _seven_point(x1: np.ndarray, x2: np.ndarray, cubic_from_samples: np.ndarray) -> np.ndarray:
-    n1, T1 = _hartley_normalise(x1)
-    n2, T2 = _hartley_normalise(x2)
+def seven_point(x1: np.ndarray, x2: np.ndarray, cubic_from_samples: np.ndarray) -> np.ndarray:
+    """Kernel of :func:`fundamental_7point` (no input checks): (M, 3, 3) unit-norm fundamental matrices of
+    x1, x2 (7, 2), M from 0 (degenerate) to 3; ``cubic_from_samples`` is :data:`CUBIC_FROM_SAMPLES`."""
+    n1, T1 = hartley_normalise(x1)
+    n2, T2 = hartley_normalise(x2)
     A = np.empty((7, 9))
     for i in range(7):
         for a in range(3):
@@ -288,7 +297,7 @@ def fundamental_7point(x1: np.ndarray, x2: np.ndarray) -> list[np.ndarray]:
         raise ValueError(f"fundamental_7point takes exactly 7 correspondences, got {len(a)}")
     if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
         return []
-    return list(_seven_point(np.ascontiguousarray(a), np.ascontiguousarray(b), _CUBIC_FROM_SAMPLES))
+    return list(seven_point(np.ascontiguousarray(a), np.ascontiguousarray(b), CUBIC_FROM_SAMPLES))
 
 
 def essential_5point(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
@@ -327,8 +336,8 @@ def decompose_essential(E: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         U = -U
     if np.linalg.det(Vt) < 0:
         Vt = -Vt
-    R1 = U @ _W @ Vt
-    R2 = U @ _W.T @ Vt
+    R1 = U @ ESSENTIAL_W @ Vt
+    R2 = U @ ESSENTIAL_W.T @ Vt
     t = U[:, 2] / np.linalg.norm(U[:, 2])
     return np.stack([R1, R1, R2, R2]), np.stack([t, -t, t, -t])
 
@@ -392,7 +401,7 @@ def pose_from_essential(E: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> tuple[
 
 
 @njit(cache=True)
-def _poses_from_essentials(essentials: np.ndarray, x1: np.ndarray, x2: np.ndarray,
+def poses_from_essentials(essentials: np.ndarray, x1: np.ndarray, x2: np.ndarray,
                            W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """For each E the decomposition with all sample points in front; (M', 3, 3), (M', 3)."""
     m = essentials.shape[0]
@@ -507,7 +516,7 @@ def sampson_normal_equations(F: np.ndarray, dF: np.ndarray, x1: np.ndarray, x2: 
 @njit(cache=True)
 def sampson_cost(F: np.ndarray, x1: np.ndarray, x2: np.ndarray, scale: float, loss: int, loss_scale: float) -> float:
     """½ Σ ρ((scale · Sampson distance)²), fused (see :func:`sampson_normal_equations`)."""
-    r = _sampson_abs(F, x1, x2)
+    r = sampson_abs(F, x1, x2)
     cost = 0.0
     for i in range(r.shape[0]):
         if np.isfinite(r[i]):

@@ -44,7 +44,7 @@ import numpy as np
 from numba import njit
 
 from photogram.geometry._so3_kernels import matmul3
-from photogram.geometry.epipolar import _hartley_normalise
+from photogram.geometry.epipolar import hartley_normalise
 from photogram.geometry.normalization import check_points2d, from_homogeneous, hartley_normalization, to_homogeneous
 from photogram.geometry.rigid import Rigid3
 from photogram.geometry.rotation import project_to_so3
@@ -143,7 +143,7 @@ def _spread_ok(points: np.ndarray) -> bool:
 def _sample_spread_ok(x: np.ndarray, p: np.ndarray, scale: float) -> bool:
     """False when the points x (k, 2) coincide relative to their magnitude (:func:`_spread_ok` in numba).
 
-    ``p`` (k, 2) and ``scale`` are the output of :func:`photogram.geometry.epipolar._hartley_normalise`
+    ``p`` (k, 2) and ``scale`` are the output of :func:`photogram.geometry.epipolar.hartley_normalise`
     on x: p = scale (x − centroid), so the mean distance of x from its centroid is mean ‖p‖ / scale.
     """
     magnitude = 1.0
@@ -175,8 +175,8 @@ def _minimal_homography(x1: np.ndarray, x2: np.ndarray, collinear_sine: float, r
         (ok, H (3, 3) in the input coordinates, unnormalised scale).
     """
     H = np.zeros((3, 3))
-    p1, T1 = _hartley_normalise(x1)
-    p2, T2 = _hartley_normalise(x2)
+    p1, T1 = hartley_normalise(x1)
+    p2, T2 = hartley_normalise(x2)
     if not (_sample_spread_ok(x1, p1, T1[0, 0]) and _sample_spread_ok(x2, p2, T2[0, 0])):
         return False, H
     negative = 0

@@ -31,7 +31,7 @@ import scipy.linalg
 from photogram.geometry.normalization import check_points2d, hartley_normalization
 from photogram.geometry.rigid import Rigid3
 from photogram.geometry.rotation import skew
-from photogram.geometry.triangulation import _dlt_kernel
+from photogram.geometry.triangulation import dlt_kernel
 from photogram.optim.dense_lm import LMOptions, levenberg_marquardt
 from photogram.robust.losses import RobustLoss
 from photogram.robust.ransac import RansacOptions, ransac
@@ -161,7 +161,7 @@ def triangulate_projective(P: np.ndarray, x: np.ndarray) -> np.ndarray:
         return out
     num_seen = np.empty(n, dtype=np.int64)
     scale = np.linalg.norm(cams, axis=(1, 2))  # equal row weights per view
-    _dlt_kernel(np.ascontiguousarray(cams / scale[:, None, None]), np.ascontiguousarray(obs), out, num_seen)
+    dlt_kernel(np.ascontiguousarray(cams / scale[:, None, None]), np.ascontiguousarray(obs), out, num_seen)
     return normalize_points(out)
 
 
@@ -229,9 +229,17 @@ def resection_dlt(points2d: np.ndarray, points3d: np.ndarray) -> np.ndarray | No
     return P / np.linalg.norm(P)
 
 
-def _householder_basis(u: np.ndarray) -> np.ndarray:
-    """(..., n, n − 1) orthonormal bases of the tangent spaces of the unit sphere at unit u (..., n):
-    the first n − 1 columns of the Householder reflection that maps the last axis onto ∓u."""
+def householder_basis(u: np.ndarray) -> np.ndarray:
+    """Orthonormal bases of the tangent spaces of the unit sphere (H&Z §A6.9.2, over-parameterisation).
+
+    The first n − 1 columns of the Householder reflection that maps the last axis onto ∓u: a step δ
+    (n − 1,) moves u to (u + B δ)/‖u + B δ‖ (cameras on S¹¹, homogeneous points on S³).
+
+    Args:
+        u: (..., n) unit vectors.
+    Returns:
+        (..., n, n − 1) bases B, orthonormal columns orthogonal to u.
+    """
     u = np.asarray(u, dtype=np.float64)
     n = u.shape[-1]
     v = u.copy()
@@ -288,10 +296,10 @@ def refine_projective_camera(P: np.ndarray, points2d: np.ndarray, points3d: np.n
 
     def evaluate(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         r, J, _ = _reprojection_and_jacobian(p, Xn, xn, scale)
-        return r, J @ _householder_basis(p.reshape(12))
+        return r, J @ householder_basis(p.reshape(12))
 
     def retract(p: np.ndarray, delta: np.ndarray) -> np.ndarray:
-        q = p.reshape(12) + _householder_basis(p.reshape(12)) @ delta
+        q = p.reshape(12) + householder_basis(p.reshape(12)) @ delta
         return (q / np.linalg.norm(q)).reshape(3, 4)
 
     result = levenberg_marquardt(evaluate, P0, retract, loss, options or LMOptions(max_iterations=30,
@@ -452,6 +460,7 @@ __all__ = [
     "decompose_projection",
     "estimate_projective_camera",
     "homogeneous_normalization",
+    "householder_basis",
     "image_normalization",
     "normalize_cameras",
     "normalize_points",

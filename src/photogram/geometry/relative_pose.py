@@ -23,14 +23,10 @@ import numpy as np
 from numba import njit
 
 from photogram.camera import Camera
-from photogram.geometry._five_point import _PRODUCT, five_point_essentials
+from photogram.geometry._five_point import PRODUCT, five_point_essentials
 from photogram.geometry.epipolar import (
-    _CUBIC_FROM_SAMPLES,
-    _W,
-    _poses_from_essentials,
-    _sampson_abs,
-    _sampson_msac,
-    _seven_point,
+    CUBIC_FROM_SAMPLES,
+    ESSENTIAL_W,
     cheirality_mask,
     essential_from_pose,
     essential_jacobian_wrt_pose,
@@ -41,9 +37,13 @@ from photogram.geometry.epipolar import (
     fundamental_retract,
     orthonormal_from_fundamental,
     pose_from_essential,
+    poses_from_essentials,
     relative_pose_retract,
+    sampson_abs,
     sampson_cost,
+    sampson_msac,
     sampson_normal_equations,
+    seven_point,
 )
 from photogram.geometry.homography import estimate_homography
 from photogram.geometry.normalization import check_points2d
@@ -87,19 +87,19 @@ class EssentialEstimator:
 
     def fit(self, sample: np.ndarray) -> list[Rigid3]:
         s1, s2 = self.x1[sample], self.x2[sample]
-        essentials = five_point_essentials(s1, s2, _PRODUCT)
+        essentials = five_point_essentials(s1, s2, PRODUCT)
         if len(essentials) == 0:
             return []
-        rotations, translations = _poses_from_essentials(essentials, s1, s2, _W)
+        rotations, translations = poses_from_essentials(essentials, s1, s2, ESSENTIAL_W)
         return [Rigid3.from_trusted(R, t) for R, t in zip(rotations, translations, strict=True)]
 
     def residuals(self, model: Rigid3) -> np.ndarray:
         E = _essential_of(model.rotation, model.translation)
-        return _sampson_abs(E, self.x1, self.x2) * self.error_scale
+        return sampson_abs(E, self.x1, self.x2) * self.error_scale
 
     def score(self, model: Rigid3, max_error: float) -> tuple[float, int]:
         E = _essential_of(model.rotation, model.translation)
-        return _sampson_msac(E, self.x1, self.x2, self.error_scale, max_error)
+        return sampson_msac(E, self.x1, self.x2, self.error_scale, max_error)
 
     def refine(self, model: Rigid3, inliers: np.ndarray) -> Rigid3 | None:
         x1, x2 = self.x1[inliers], self.x2[inliers]
@@ -126,13 +126,13 @@ class FundamentalEstimator:
         self.max_error = float(max_error)
 
     def fit(self, sample: np.ndarray) -> list[np.ndarray]:
-        return list(_seven_point(self.x1[sample], self.x2[sample], _CUBIC_FROM_SAMPLES))
+        return list(seven_point(self.x1[sample], self.x2[sample], CUBIC_FROM_SAMPLES))
 
     def residuals(self, model: np.ndarray) -> np.ndarray:
-        return _sampson_abs(np.ascontiguousarray(model), self.x1, self.x2)
+        return sampson_abs(np.ascontiguousarray(model), self.x1, self.x2)
 
     def score(self, model: np.ndarray, max_error: float) -> tuple[float, int]:
-        return _sampson_msac(np.ascontiguousarray(model), self.x1, self.x2, 1.0, max_error)
+        return sampson_msac(np.ascontiguousarray(model), self.x1, self.x2, 1.0, max_error)
 
     def refine(self, model: np.ndarray, inliers: np.ndarray) -> np.ndarray | None:
         if len(inliers) < 8:

@@ -40,6 +40,7 @@ from photogram.robust.losses import RobustLoss, robustify
 __all__ = [
     "cheirality_mask",
     "depths",
+    "dlt_kernel",
     "refine_points",
     "triangulate_dlt",
     "triangulate_points",
@@ -162,7 +163,7 @@ def _null_vector_jacobi(A: np.ndarray, m: int, out: np.ndarray) -> None:
 
 
 @numba.njit(cache=True)
-def _dlt_kernel(P: np.ndarray, rays: np.ndarray, out: np.ndarray, num_seen: np.ndarray) -> None:
+def dlt_kernel(P: np.ndarray, rays: np.ndarray, out: np.ndarray, num_seen: np.ndarray) -> None:
     """Homogeneous DLT solutions out (N, 4) for projection matrices P (V, 3, 4) and rays (N, V, 2)."""
     n = rays.shape[0]
     v_count = P.shape[0]
@@ -223,7 +224,7 @@ def triangulate_dlt(cams_from_world: np.ndarray | Sequence[Rigid3 | np.ndarray],
     Pn[:, :, 3] = (np.einsum("vij,j->vi", P[:, :, :3], c) + P[:, :, 3]) / s
     Xh = np.empty((n, 4))
     num_seen = np.empty(n, dtype=np.int64)
-    _dlt_kernel(np.ascontiguousarray(Pn), np.ascontiguousarray(obs), Xh, num_seen)
+    dlt_kernel(np.ascontiguousarray(Pn), np.ascontiguousarray(obs), Xh, num_seen)
     w = Xh[:, 3]
     bad = ~(np.abs(w) > _INFINITY_W)  # also catches NaN rows
     w_safe = np.where(bad, 1.0, w)

@@ -56,6 +56,7 @@ from photogram.io.opencv_storage import read_opencv_storage, storage_numbers
 from photogram.io.strecha import read_strecha_camera
 
 __all__ = [
+    "fit_to_size",
     "parse_colmap_camera_line",
     "read_calibration_matrix",
     "read_camera_file",
@@ -119,7 +120,7 @@ def _check_size_args(width: int | None, height: int | None, path: Path) -> None:
         raise ValueError(f"{path}: give both width and height or neither (got width={width}, height={height})")
 
 
-def _fit_to_size(camera: Camera, width: int | None, height: int | None, path: Path) -> Camera:
+def fit_to_size(camera: Camera, width: int | None, height: int | None, path: Path) -> Camera:
     """``camera`` for images of ``width`` x ``height``: itself when the sizes agree, rescaled when the
     images are a uniformly resized copy (the size after :meth:`Camera.rescaled`'s rounding matches)."""
     _check_size_args(width, height, path)
@@ -361,7 +362,7 @@ def read_opencv_camera(
     if not (camera.focal_length_x > 0 and camera.focal_length_y > 0):
         raise ValueError(f"{path}: focal lengths must be positive")
     _check_principal_point(camera, path, declared)
-    return _fit_to_size(camera, width, height, path)
+    return fit_to_size(camera, width, height, path)
 
 
 # --------------------------------------------------------------------------------------- Metashape
@@ -441,7 +442,7 @@ def read_metashape_calibration(path: PathLike, width: int | None = None, height:
         model, extra = "PINHOLE", []
     camera = Camera(model, int(file_w), int(file_h), [fx, fy, cx, cy, *extra])
     _check_principal_point(camera, path, declared=True)
-    return _fit_to_size(camera, width, height, path)
+    return fit_to_size(camera, width, height, path)
 
 
 # ----------------------------------------------------------------------------------- K, Strecha, par
@@ -521,7 +522,7 @@ def read_strecha_camera_file(path: PathLike, width: int | None = None, height: i
                          "(the format does not define the distortion formula)")
     camera = _camera_from_k(gt.calibration_matrix, gt.width, gt.height, path)
     _check_principal_point(camera, path, declared=True)
-    return _fit_to_size(camera, width, height, path)
+    return fit_to_size(camera, width, height, path)
 
 
 def read_middlebury_par(path: PathLike) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
@@ -655,7 +656,7 @@ def read_camera_file(
         else:
             raise ValueError(f"{path}: no camera with id {camera_id} (ids {sorted(cameras)})")
         _check_principal_point(camera, path, declared=True)
-        return _fit_to_size(camera, width, height, path)
+        return fit_to_size(camera, width, height, path)
     if (len(tokens) == 1 and re.fullmatch(r"\d+", tokens[0]) and len(lines) > 1
             and not _is_number(lines[1][1].split()[0])):
         return _middlebury_camera(path, width, height)

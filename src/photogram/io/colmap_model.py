@@ -48,7 +48,7 @@ from photogram.geometry.rotation import quat_from_rotmat, rotmat_from_quat
 from photogram.io.limits import check_image_size
 from photogram.scene.reconstruction import INVALID_POINT3D_ID, Image, Point3D, Reconstruction
 
-__all__ = ["MODEL_FILES", "detect_model_format", "read_model", "write_model"]
+__all__ = ["MODEL_FILES", "cameras_text", "detect_model_format", "read_model", "write_model"]
 
 #: The three files of a classic COLMAP model (without extension).
 MODEL_FILES = ("cameras", "images", "points3D")
@@ -158,7 +158,7 @@ def write_model(reconstruction: Reconstruction, folder: str | os.PathLike, binar
         if rigs_and_frames:
             contents |= {"rigs": _rigs_binary(rec.cameras), "frames": _frames_binary(images)}
     else:
-        contents = {"cameras": _cameras_text(rec.cameras), "images": _images_text(images),
+        contents = {"cameras": cameras_text(rec.cameras), "images": _images_text(images),
                     "points3D": _points3d_text(rec.points3d)}
         if rigs_and_frames:
             contents |= {"rigs": _rigs_text(rec.cameras), "frames": _frames_text(images)}
@@ -319,7 +319,8 @@ def _interleave(*columns: list) -> list:
     return out
 
 
-def _cameras_text(cameras: dict[int, Camera]) -> str:
+def cameras_text(cameras: dict[int, Camera]) -> str:
+    """The text of a COLMAP ``cameras.txt`` for ``cameras`` (camera id -> Camera), ids in order."""
     lines = ["# Camera list with one line of data per camera:",
              "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]",
              f"# Number of cameras: {len(cameras)}"]

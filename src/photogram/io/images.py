@@ -1,4 +1,5 @@
-"""Reading images, their size and EXIF metadata, listing image folders, and sampling video frames.
+"""Reading images, their size and EXIF metadata, listing image folders, sampling video frames, and
+writing images.
 
 Everything here is I/O at the edge of the pipeline:
 
@@ -10,6 +11,8 @@ Everything here is I/O at the edge of the pipeline:
   from EXIF (:func:`default_focal_px` when there is none), and the GPS position for aerial work.
 - :func:`downscale_for_features` shrinks an image for detection with the exact per-axis scale.
 - :class:`VideoFrames` samples frames of a video by time, by count or by image motion.
+- :func:`write_image` (and :func:`write_png`) is the one image writer: OpenCV encoding, atomic write, an
+  error naming the file.
 
 Pixel coordinates follow COLMAP (centre of the top-left pixel at (0.5, 0.5)); with that convention a
 resize maps every coordinate by a plain per-axis multiplication (see :func:`downscale_for_features`).
@@ -23,12 +26,14 @@ import math
 import os
 import re
 import warnings
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
 import numpy as np
+
+from photogram.io.atomic import atomic_write_bytes
 
 __all__ = [
     "IMAGE_EXTENSIONS",
@@ -44,6 +49,9 @@ __all__ = [
     "lookup_sensor_width_mm",
     "read_exif",
     "read_image",
+    "to_gray_u8",
+    "write_image",
+    "write_png",
 ]
 
 #: File name extensions (lower case) that :func:`list_images` treats as images; all are decoded by
@@ -314,6 +322,48 @@ def list_images(folder: PathLike, recursive: bool = False, validate: bool = Fals
         raise ValueError(f"{folder}: no {what} files{' (searched recursively)' if recursive else ''}; "
                          f"looked for extensions {exts}")
     return found
+
+
+# ------------------------------------------------------------------------------------------ writing
+
+
+def write_image(path: PathLike, image: np.ndarray, params: Sequence[int] = (), *, suffix: str | None = None,
+                fsync: bool = True) -> Path:
+    """Encode an image with OpenCV and write it atomically (a temporary file renamed over ``path``).
+
+    The one image writer of photogram (:func:`write_png` is this with ``suffix=".png"``).
+
+    Args:
+        path: the file to write; its folder must exist.
+        image: (H, W), (H, W, 3) BGR or (H, W, 4) BGRA array in OpenCV channel order, of a depth the
+            format takes (uint8 everywhere; uint16 for PNG and TIFF; float32 for TIFF, ...).
+        params: ``cv2.imencode`` parameters, e.g. ``[cv2.IMWRITE_JPEG_QUALITY, 95]``.
+        suffix: the format, e.g. ``".png"``; by default the extension of ``path`` (PNG when it has none).
+        fsync: make the file durable before returning (False for many files made durable otherwise).
+    Returns:
+        ``path`` as a :class:`~pathlib.Path`.
+    Raises:
+        ValueError, naming the file: OpenCV cannot encode this image in this format.
+        FileNotFoundError / PermissionError: the folder does not exist or is not writable.
+    """
+    path = Path(path)
+    image = np.asarray(image)
+    suffix = (suffix or path.suffix or ".png").lower()
+    try:
+        ok, data = cv2.imencode(suffix, image, list(params))
+    except cv2.error as err:
+        raise ValueError(f"{path}: OpenCV cannot encode this {image.dtype} image with {image.ndim} dimension(s) "
+                         f"as {suffix}: {' '.join(str(err).split())}") from None
+    if not ok:
+        raise ValueError(f"{path}: OpenCV cannot encode a {suffix} image")
+    atomic_write_bytes(path, data.tobytes(), fsync=fsync)
+    return path
+
+
+def write_png(path: PathLike, image: np.ndarray, *, fsync: bool = True) -> Path:
+    """Write ``image`` as a PNG file atomically (:func:`write_image` with ``suffix=".png"``; lossless,
+    uint8 or uint16, 1, 3 (BGR) or 4 (BGRA) channels)."""
+    return write_image(path, image, suffix=".png", fsync=fsync)
 
 
 # --------------------------------------------------------------------------------------------- EXIF
@@ -688,7 +738,9 @@ def downscale_for_features(image: np.ndarray, max_size: int) -> tuple[np.ndarray
 # ------------------------------------------------------------------------------------------- video
 
 
-def _to_gray_u8(image: np.ndarray) -> np.ndarray:
+def to_gray_u8(image: np.ndarray) -> np.ndarray:
+    """An image as one 8-bit channel: colour (BGR, BGRA) to grey, other depths stretched min..max to
+    0..255 (``cv2.NORM_MINMAX``); an 8-bit grey image is returned as it is."""
     if image.ndim == 3:
         image = cv2.cvtColor(image, cv2.COLOR_BGRA2GRAY if image.shape[2] == 4 else cv2.COLOR_BGR2GRAY)
     if image.dtype != np.uint8:
@@ -817,7 +869,7 @@ class VideoFrames:
                 return
             index += 1
             t = self._timestamp(cap, index)
-            small, scale_xy = downscale_for_features(_to_gray_u8(frame), self.motion_max_size)
+            small, scale_xy = downscale_for_features(to_gray_u8(frame), self.motion_max_size)
             if prev is not None:
                 new_pts, good = self._track(prev, small, pts)
                 start_pts, pts = start_pts[good], new_pts[good]

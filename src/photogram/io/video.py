@@ -14,10 +14,8 @@ import json
 import os
 from pathlib import Path
 
-import cv2
-
-from photogram.io.atomic import atomic_write_bytes, atomic_write_json
-from photogram.io.images import VideoFrames
+from photogram.io.atomic import atomic_write_json
+from photogram.io.images import VideoFrames, write_png
 
 VIDEO_EXTENSIONS = frozenset({".mp4", ".mov", ".avi", ".mkv", ".m4v", ".webm", ".mpg", ".mpeg", ".wmv"})
 
@@ -57,11 +55,8 @@ def extract_video_frames(video: str | os.PathLike[str], out_dir: str | os.PathLi
             pass  # unreadable manifest: extract again
     written = []
     for index, timestamp, image in frames:
-        ok, data = cv2.imencode(".png", image)
-        if not ok:
-            raise ValueError(f"{video}: frame {index} could not be encoded as PNG")
         name = f"frame_{index:06d}.png"
-        atomic_write_bytes(out / name, data.tobytes(), fsync=False)  # the manifest, written last, is synced
+        write_png(out / name, image, fsync=False)  # the manifest, written last, is synced
         written.append({"name": name, "index": int(index), "timestamp_s": float(timestamp)})
     if not written:
         raise ValueError(f"{video}: no frame could be decoded")

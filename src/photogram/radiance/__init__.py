@@ -1,5 +1,9 @@
 """Radiance fields: novel views from a reconstruction, trained on the CPU in minutes.
 
+Owns novel-view synthesis from a reconstruction: rays of photogram cameras, the fields, the renderer,
+the trainer and the image metrics, and the one OpenGL ↔ OpenCV camera converter of the project. It
+builds on camera, geometry and io; the ``radiance`` command drives it.
+
 A radiance field maps a 3D position x and a viewing direction d to a volume density σ(x) and a colour
 c(x, d); a pixel is rendered by integrating along its ray, C = Σᵢ Tᵢ (1 − exp(−σᵢ δᵢ)) cᵢ with
 Tᵢ = exp(−Σ_{j<i} σⱼ δⱼ) (Mildenhall et al., "NeRF: Representing Scenes as Neural Radiance Fields for

@@ -39,8 +39,8 @@ from photogram.radiance.sampling import OccupancyGrid
 torch = require_torch()
 logger = logging.getLogger(__name__)
 
-__all__ = ["CHECKPOINT_VERSION", "RenderedView", "TrainConfig", "Trainer", "evaluate_views", "load_checkpoint",
-           "render_view"]
+__all__ = ["CHECKPOINT_VERSION", "RenderedView", "TrainConfig", "Trainer", "background_color", "evaluate_views",
+           "load_checkpoint", "render_view"]
 
 CHECKPOINT_VERSION = 1
 _BACKGROUNDS = {"white": (1.0, 1.0, 1.0), "black": (0.0, 0.0, 0.0)}
@@ -171,7 +171,8 @@ def corrected_pose(cam_from_world, delta: torch.Tensor, scale: float):
     return Rigid3(rotation, -rotation @ centre)
 
 
-def _background(name: str) -> torch.Tensor:
+def background_color(name: str) -> torch.Tensor:
+    """The (3,) float32 RGB of a named background ("white" or "black")."""
     return torch.tensor(_BACKGROUNDS[name], dtype=torch.float32)
 
 
@@ -417,7 +418,7 @@ class Trainer:
         if cfg.background == "random":
             bg = torch.rand((len(idx), 3), generator=self.generator)
         else:
-            bg = _background(cfg.background).expand(len(idx), 3)
+            bg = background_color(cfg.background).expand(len(idx), 3)
         target = colour + bg * (1.0 - alpha[:, None])
         out = render_rays(self.field, o, d, bg, self.occupancy, self.delta, jitter=True, generator=self.generator)
         mse = torch.mean((out["rgb"] - target) ** 2)
@@ -452,7 +453,7 @@ class Trainer:
             if self.config.eval_pose_steps > 0:
                 views = self.refined_eval_views()
             return evaluate_views(self.field, self.occupancy, views,
-                                  _background(self.config.render_background), self.delta, self.extra_stats)
+                                  background_color(self.config.render_background), self.delta, self.extra_stats)
         finally:
             self._eval_mode(False)
 
@@ -466,7 +467,7 @@ class Trainer:
         for p in params:
             p.requires_grad_(False)
         g = torch.Generator().manual_seed(cfg.seed + 1)
-        bg = _background(cfg.render_background)
+        bg = background_color(cfg.render_background)
         try:
             for k in range(cfg.eval_pose_steps):
                 for group in opt.param_groups:

@@ -26,6 +26,7 @@ import numpy as np
 
 from photogram.camera import Camera
 from photogram.geometry.rigid import Rigid3
+from photogram.io.images import write_png
 from photogram.scene.render import TexturedPatch, random_texture, render
 from photogram.scene.synthetic import look_at
 
@@ -95,8 +96,7 @@ class HardScene:
         images = folder / "images"
         images.mkdir(parents=True, exist_ok=True)
         for k, name in enumerate(self.names):
-            if not cv2.imwrite(str(images / name), self.render_view(k)):
-                raise OSError(f"could not write {images / name}")
+            write_png(images / name, self.render_view(k))
         camera_file = folder / "camera.txt"
         camera_file.write_text(self.camera_line())
         return images, camera_file

@@ -15,6 +15,7 @@ import cv2
 import numpy as np
 
 from photogram.camera import Camera
+from photogram.camera.pixels import pixel_centers, pixels_to_opencv
 from photogram.geometry.rigid import Rigid3
 
 
@@ -69,6 +70,15 @@ def box_room_scene(rng: np.random.Generator) -> list[TexturedPatch]:
     return [TexturedPatch(corners, random_texture(rng)) for corners in patches]
 
 
+def _opencv_texture_warp(height: int, width: int, pixels: np.ndarray) -> np.ndarray:
+    """(3, 3) ``cv2.warpPerspective`` matrix that maps a (height, width) texture's corners (0, 0),
+    (width, 0), (width, height), (0, height) onto ``pixels`` (4, 2); both in photogram/COLMAP pixels,
+    converted to OpenCV's for the warp."""
+    corners = np.array([[0, 0], [width, 0], [width, height], [0, height]], dtype=np.float64)
+    return cv2.getPerspectiveTransform(pixels_to_opencv(corners).astype(np.float32),
+                                       pixels_to_opencv(pixels).astype(np.float32))
+
+
 def render(patches: list[TexturedPatch], camera: Camera, cam_from_world: Rigid3,
            background: tuple[int, int, int] = (40, 40, 40)) -> np.ndarray:
     """Render the patches into a (height, width, 3) BGR uint8 image (pinhole part of ``camera``)."""
@@ -83,9 +93,7 @@ def render(patches: list[TexturedPatch], camera: Camera, cam_from_world: Rigid3,
             continue  # (partly) behind the camera: the test scenes keep every patch in front
         pixels = (p_cam @ K.T)[:, :2] / p_cam[:, 2:]
         h, w = patch.texture.shape[:2]
-        src = np.array([[0, 0], [w, 0], [w, h], [0, h]], dtype=np.float32)
-        # COLMAP pixels -> OpenCV pixel centres for the warp (the one ±0.5 conversion)
-        H = cv2.getPerspectiveTransform(src - 0.5, (pixels - 0.5).astype(np.float32))
+        H = _opencv_texture_warp(h, w, pixels)
         warped = cv2.warpPerspective(patch.texture, H, (camera.width, camera.height), flags=cv2.INTER_LINEAR)
         mask = cv2.warpPerspective(np.full((h, w), 255, dtype=np.uint8), H, (camera.width, camera.height),
                                    flags=cv2.INTER_NEAREST)
@@ -100,8 +108,8 @@ def render_depth(patches: list[TexturedPatch], camera: Camera, cam_from_world: R
     :func:`render`, so the depth belongs to the colour drawn there."""
     depth = np.full((camera.height, camera.width), np.nan)
     K = camera.calibration_matrix()
-    ys, xs = np.mgrid[0:camera.height, 0:camera.width]
-    rays = np.stack([xs + 0.5, ys + 0.5, np.ones_like(xs, dtype=np.float64)], axis=-1) @ np.linalg.inv(K).T
+    xs, ys = np.meshgrid(pixel_centers(camera.width), pixel_centers(camera.height))
+    rays = np.stack([xs, ys, np.ones_like(xs)], axis=-1) @ np.linalg.inv(K).T
     order = sorted(range(len(patches)), key=lambda k: -cam_from_world.apply(patches[k].corners)[:, 2].mean())
     for k in order:
         patch = patches[k]
@@ -110,8 +118,7 @@ def render_depth(patches: list[TexturedPatch], camera: Camera, cam_from_world: R
             continue
         pixels = (p_cam @ K.T)[:, :2] / p_cam[:, 2:]
         h, w = patch.texture.shape[:2]
-        src = np.array([[0, 0], [w, 0], [w, h], [0, h]], dtype=np.float32)
-        H = cv2.getPerspectiveTransform(src - 0.5, (pixels - 0.5).astype(np.float32))
+        H = _opencv_texture_warp(h, w, pixels)
         mask = cv2.warpPerspective(np.full((h, w), 255, dtype=np.uint8), H, (camera.width, camera.height),
                                    flags=cv2.INTER_NEAREST) > 0
         normal = np.cross(p_cam[1] - p_cam[0], p_cam[3] - p_cam[0])

@@ -138,7 +138,7 @@ def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
         rng: seeded generator for the RANSAC steps (default seed ``options.seed``).
         position_priors: :class:`photogram.geo.PositionPriors` (GPS): once a model's registered images
             with priors constrain a similarity, each global adjustment maps it onto them and adds their
-            prior residuals (:func:`photogram.ba.reconstruction.adjust_reconstruction`); such models
+            prior residuals (:meth:`photogram.sfm.mapper.IncrementalMapper.adjust_global`); such models
             come out in the priors' metric frame.
     Returns:
         (models, largest first; report of registered / unregistered images with reasons).

@@ -26,6 +26,7 @@ from photogram.camera import Camera
 from photogram.geometry.absolute_pose import estimate_absolute_pose
 from photogram.geometry.rigid import Rigid3, Sim3, umeyama
 from photogram.geometry.rotation import relative_rotation_error_deg
+from photogram.georef import align_to_priors, priors_apply
 from photogram.progress import ProgressBar
 from photogram.robust.ransac import RansacOptions
 from photogram.scene.reconstruction import INVALID_POINT3D_ID, Image, Reconstruction
@@ -388,14 +389,22 @@ class IncrementalMapper:
     # ------------------------------------------------------------------ adjustment and filtering
 
     def adjust_global(self, final: bool = False) -> None:
-        """Bundle-adjust every registered image and point (and the intrinsics the options free)."""
+        """Bundle-adjust every registered image and point (and the intrinsics the options free).
+
+        With position priors (``self.priors``) whose registered images constrain a similarity
+        (:func:`photogram.georef.priors_apply`), the model is first mapped onto them by a robust Sim3
+        (:func:`photogram.georef.align_to_priors`) and then adjusted with their prior residuals, which fix
+        the gauge; otherwise (no priors, too few, or all on a line) the first image and the scale do."""
         options = self.options
         if not self.rec.points3d:
             return
+        priors = self.priors
+        if priors is not None and not (priors_apply(self.rec, priors) and align_to_priors(self.rec, priors)):
+            priors = None
         iterations = options.ba_max_iterations if final else options.ba_intermediate_iterations
         adjust_reconstruction(self.rec, BundleOptions(loss=options.ba_loss, max_iterations=iterations),
                               refine_focal=options.refine_focal, refine_principal_point=options.refine_principal_point,
-                              refine_extra=options.refine_extra, fix_gauge=True, position_priors=self.priors)
+                              refine_extra=options.refine_extra, fix_gauge=True, position_priors=priors)
 
     def adjust_local(self, image_id: int) -> None:
         """Local BA (COLMAP): the new image and the registered images sharing most points with it."""
