@@ -35,21 +35,22 @@ DATASETS = {
 
 
 def _child_photogram(images: str, camera: str, out: str, max_size: int) -> dict:
+    from photogram.config import FeatureConfig, PipelineConfig
     from photogram.features.sift import SiftOptions
     from photogram.io.workspace import Workspace
-    from photogram.pipeline import FeatureConfig, MatchConfig, run_features, run_mapping, run_matching
-    from photogram.sfm.incremental import MapperOptions
+    from photogram.pipeline import run_features, run_mapping, run_matching
 
     times = {}
     with Workspace(out) as ws:
         start = time.perf_counter()
-        run_features(ws, images, FeatureConfig(sift=SiftOptions(max_image_size=max_size), camera_file=camera))
+        config = PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_image_size=max_size), camera_file=camera))
+        run_features(ws, config, images)  # the camera file's intrinsics are kept
         times["features"] = time.perf_counter() - start
         start = time.perf_counter()
-        run_matching(ws, MatchConfig())
+        run_matching(ws, config)
         times["matching"] = time.perf_counter() - start
         start = time.perf_counter()
-        models, _ = run_mapping(ws, MapperOptions(refine_focal=False, refine_extra=False), image_dir=images)
+        models = run_mapping(ws, config, images=images).models
         times["mapping"] = time.perf_counter() - start
     return {"times": times, "model": str(Path(out) / "sparse" / "0"), "num_models": len(models)}
 

@@ -164,23 +164,25 @@ def _composite_rgba(src: Path, dst: Path, background: str) -> None:
 
 
 def _child_photogram(images: str, camera: str, out: str, opts: dict) -> dict:
+    from photogram.config import FeatureConfig, MatchConfig, PipelineConfig
     from photogram.features.sift import SiftOptions
     from photogram.io.workspace import Workspace
-    from photogram.pipeline import FeatureConfig, MatchConfig, run_features, run_mapping, run_matching
-    from photogram.sfm.incremental import MapperOptions
+    from photogram.pipeline import run_features, run_mapping, run_matching
 
     times = {}
     sift = SiftOptions(max_image_size=opts["max_image_size"], max_num_features=opts["max_features"],
                        domain_size_pooling=opts["dsp"])
     with Workspace(out) as ws:
         start = time.perf_counter()
-        run_features(ws, images, FeatureConfig(sift=sift, camera_file=camera))
+        config = PipelineConfig(features=FeatureConfig(sift=sift, camera_file=camera),
+                                matching=MatchConfig(guided=opts["guided"]))  # the known K is kept
+        run_features(ws, config, images)
         times["features"] = time.perf_counter() - start
         start = time.perf_counter()
-        run_matching(ws, MatchConfig(guided=opts["guided"]))
+        run_matching(ws, config)
         times["matching"] = time.perf_counter() - start
         start = time.perf_counter()
-        models, _ = run_mapping(ws, MapperOptions(refine_focal=False, refine_extra=False), image_dir=images)
+        models = run_mapping(ws, config, images=images).models
         times["mapping"] = time.perf_counter() - start
     sizes = [len(m.registered_image_ids()) for m in models]
     best = int(np.argmax(sizes)) if sizes else None

@@ -55,10 +55,11 @@ def cpu_seconds() -> float:
 
 
 def one(n: int, root: Path, compare: bool) -> dict:
+    from photogram.config import MappingConfig, MatchConfig, PipelineConfig
     from photogram.executor import peak_rss_mb
     from photogram.geo import read_position_priors
     from photogram.io.workspace import Workspace
-    from photogram.pipeline import MatchConfig, run_mapping, run_matching
+    from photogram.pipeline import run_mapping, run_matching
     from photogram.progress import set_progress
     from photogram.scene.aerial import SurveyOptions, write_synthetic_features
 
@@ -69,18 +70,20 @@ def one(n: int, root: Path, compare: bool) -> dict:
         survey = write_synthetic_features(ws.db, SurveyOptions(num_images=n, seed=n), POINTS_PER_IMAGE)
         out["features_s"], out["features_cpu_s"] = time.perf_counter() - start, cpu_seconds() - cpu
         start, cpu = time.perf_counter(), cpu_seconds()
-        report = run_matching(ws, MatchConfig(pairs=f"gps:{K_NEIGHBOURS}", num_workers=2))
+        config = PipelineConfig(matching=MatchConfig(pairs=f"gps:{K_NEIGHBOURS}", num_workers=2),
+                                mapping=MappingConfig(intrinsics="exif"))
+        report = run_matching(ws, config)
         out["matching_s"], out["matching_cpu_s"] = time.perf_counter() - start, cpu_seconds() - cpu
         out["pairs"] = report.processed
         start, cpu = time.perf_counter(), cpu_seconds()
-        models, _ = run_mapping(ws)
+        models = run_mapping(ws, config).models
         out["mapping_s"], out["mapping_cpu_s"] = time.perf_counter() - start, cpu_seconds() - cpu
         out["registered"] = len(models[0].registered_image_ids()) if models else 0
         frame = read_position_priors(ws.db).frame
         out["georef_centre_error_m"] = centre_error(models, survey, frame)
         out["peak_rss_mb"] = peak_rss_mb()
         if compare:
-            models, _ = run_mapping(ws, gps_priors=False)
+            models = run_mapping(ws, config.override({"georeferencing.gps_priors": False})).models
             out["georef_centre_error_no_prior_m"] = centre_error(models, survey, frame)
     out["total_s"] = out["features_s"] + out["matching_s"] + out["mapping_s"]
     out["total_cpu_s"] = out["features_cpu_s"] + out["matching_cpu_s"] + out["mapping_cpu_s"]

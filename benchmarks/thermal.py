@@ -152,7 +152,7 @@ def main() -> int:
     from photogram.io.metashape import read_metashape_cameras
     from photogram.io.workspace import Workspace
     from photogram.thermal.preprocess import PreprocessOptions
-    from photogram.thermal.stage import run_thermal
+    from photogram.thermal.stage import compute_thermal_products
 
     work = Path(args.work)
     work.mkdir(parents=True, exist_ok=True)
@@ -198,7 +198,7 @@ def main() -> int:
     print("  surveyed control points, triangulated with our cameras, leave-one-out after a Sim3 to the survey:")
     print(check.table())
     with Workspace(work / "main") as ws:
-        _, thermal = run_thermal(ws, images, main["models"], preprocess=PreprocessOptions(args.main))
+        _, thermal = compute_thermal_products(ws, images, main["models"], preprocess=PreprocessOptions(args.main))
     t0 = thermal["models"][0]
     sanity, drift = t0["sanity"], t0["image_offsets"]
     print(f"  temperatures [{thermal['unit']}] of {t0['points_with_samples']} points: spread across views (std) "

@@ -33,21 +33,24 @@ DATASETS = {
 
 
 def _child_photogram(images: str, out: str, max_size: int) -> dict:
+    from photogram.config import FeatureConfig, MappingConfig, PipelineConfig
     from photogram.features.sift import SiftOptions
     from photogram.io.workspace import Workspace
-    from photogram.pipeline import FeatureConfig, MatchConfig, mapping_route, run_features, run_mapping, run_matching
+    from photogram.pipeline import run_features, run_mapping, run_matching
 
     times = {}
     with Workspace(out) as ws:
         start = time.perf_counter()
-        run_features(ws, images, FeatureConfig(sift=SiftOptions(max_image_size=max_size)))
+        config = PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_image_size=max_size)),
+                                mapping=MappingConfig(intrinsics="unknown"))
+        run_features(ws, config, images)
         times["features"] = time.perf_counter() - start
         start = time.perf_counter()
-        run_matching(ws, MatchConfig())
+        run_matching(ws, config)
         times["matching"] = time.perf_counter() - start
         start = time.perf_counter()
-        _, mapper = mapping_route(ws, "unknown")
-        models, report = run_mapping(ws, image_dir=images, mapper=mapper)
+        done = run_mapping(ws, config, images=images)  # the projective route, then auto-calibration
+        models, report = done.models, done.mapping
         times["mapping"] = time.perf_counter() - start
     return {"times": times, "model": str(Path(out) / "sparse" / "0"), "num_models": len(models),
             "report": report.lines()}

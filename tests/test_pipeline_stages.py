@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from photogram.camera import Camera
+from photogram.config import FeatureConfig, MatchConfig, PipelineConfig
 from photogram.features.sift import SiftOptions
 from photogram.io.workspace import Workspace
-from photogram.pipeline import FeatureConfig, MatchConfig, run_features, run_matching
+from photogram.pipeline import run_features, run_matching
 from photogram.scene.render import box_room_scene, render
 from photogram.scene.synthetic import look_at
 
@@ -36,7 +37,7 @@ def test_parallel_extraction_equals_serial_and_skips_unreadable(image_dir, tmp_p
     sift = SiftOptions(max_num_features=500)
     for workers, name in ((1, "serial"), (2, "parallel")):
         with Workspace(tmp_path / name) as ws, pytest.warns(UserWarning, match=r"broken\.jpg"):
-            report = run_features(ws, image_dir, FeatureConfig(sift=sift, num_workers=workers))
+            report = run_features(ws, PipelineConfig(features=FeatureConfig(sift=sift, num_workers=workers)), image_dir)
         assert report.processed == 4 and set(report.failed) == {"broken.jpg"}
     serial, parallel = _features(tmp_path / "serial"), _features(tmp_path / "parallel")
     assert sorted(serial) == sorted(parallel) == [f"v{k}.png" for k in range(4)]
@@ -48,21 +49,21 @@ def test_rerun_resumes_and_a_changed_config_recomputes(image_dir, tmp_path) -> N
     config = FeatureConfig(sift=SiftOptions(max_num_features=300), num_workers=1)
     with Workspace(tmp_path / "ws") as ws:
         with pytest.warns(UserWarning):
-            run_features(ws, image_dir, config)
-        run_matching(ws, MatchConfig(num_workers=1))
+            run_features(ws, PipelineConfig(features=config), image_dir)
+        run_matching(ws, PipelineConfig(matching=MatchConfig(num_workers=1)))
         assert len(ws.db.all_two_view_geometries()) == 6
         # same config (the worker count is not part of it): nothing is redone
         with pytest.warns(UserWarning):
-            again = run_features(ws, image_dir, FeatureConfig(sift=config.sift, num_workers=2))
+            again = run_features(ws, PipelineConfig(features=FeatureConfig(sift=config.sift, num_workers=2)), image_dir)
         assert again.processed == 0 and again.skipped == 4
-        assert run_matching(ws, MatchConfig(num_workers=2)).skipped == 6
+        assert run_matching(ws, PipelineConfig(matching=MatchConfig(num_workers=2))).skipped == 6
         # another matching config: every pair again, the features stay
-        redone = run_matching(ws, MatchConfig(num_workers=1, guided=True))
+        redone = run_matching(ws, PipelineConfig(matching=MatchConfig(num_workers=1, guided=True)))
         assert redone.processed == 6 and redone.skipped == 0
         # another feature config: features recomputed, the matches of the old features dropped
         with pytest.warns(UserWarning):
-            changed = run_features(ws, image_dir, FeatureConfig(sift=SiftOptions(max_num_features=150),
-                                                                num_workers=1))
+            changed = run_features(ws, PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_num_features=150),
+                                                                                 num_workers=1)), image_dir)
         assert changed.processed == 4
         assert len(ws.db.all_two_view_geometries()) == 0
         assert ws.stage_record("matching") is None and ws.stage_record("mapping") is None

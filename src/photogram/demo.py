@@ -115,17 +115,16 @@ def run_reconstruction_demo(workspace: str | None = None, num_views: int = 10, s
         return evaluation, rec, seconds, None
     from pathlib import Path
 
-    import cv2
-
     from photogram._kernels import RECONSTRUCTION_GROUPS, warm_kernels
     from photogram.camera import Camera
+    from photogram.config import FeatureConfig, PipelineConfig
     from photogram.evaluation import GroundTruthCamera, evaluate
     from photogram.features.sift import SiftOptions
+    from photogram.io.images import write_png
     from photogram.io.workspace import Workspace
-    from photogram.pipeline import FeatureConfig, MatchConfig, run_features, run_mapping, run_matching
+    from photogram.pipeline import reconstruct
     from photogram.scene.render import box_room_scene, render
     from photogram.scene.synthetic import look_at
-    from photogram.sfm.incremental import MapperOptions
 
     warm_kernels(RECONSTRUCTION_GROUPS)  # a cold cache: compiled once here, not in every worker
     rng = np.random.default_rng(seed)
@@ -139,22 +138,15 @@ def run_reconstruction_demo(workspace: str | None = None, num_views: int = 10, s
         center = np.array([3.5 * np.sin(angle) + 0.4, -0.6 - 0.3 * np.cos(3 * angle), 1.6 - 4.5 * np.cos(angle)])
         pose = look_at(center, np.array([0.2, 0.6, 2.0]))
         name = f"view_{k:02d}.png"
-        cv2.imwrite(str(images / name), render(patches, camera, pose))
+        write_png(images / name, render(patches, camera, pose))
         truth[name] = GroundTruthCamera(pose, camera.focal_length, camera.width, camera.height)
     camera_file = root / "camera.txt"
     camera_file.write_text("1 PINHOLE 800 600 650 650 400 300\n")
-    seconds = {}
+    config = PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_image_size=800, max_num_features=4096),
+                                                   camera_file=str(camera_file)), report=False)
     with Workspace(root / "workspace") as ws:
-        start = time.perf_counter()
-        run_features(ws, images, FeatureConfig(sift=SiftOptions(max_image_size=800, max_num_features=4096),
-                                               camera_file=str(camera_file)))
-        seconds["features"] = time.perf_counter() - start
-        start = time.perf_counter()
-        run_matching(ws, MatchConfig())
-        seconds["matching"] = time.perf_counter() - start
-        start = time.perf_counter()
-        models, _ = run_mapping(ws, MapperOptions(refine_focal=False, refine_extra=False), image_dir=images)
-        seconds["mapping"] = time.perf_counter() - start
+        result = reconstruct(images, ws, config)  # the camera file is known: its intrinsics are kept
+    models, seconds = result.models, result.seconds
     if not models:
         raise RuntimeError("demo: no model was reconstructed")
     return evaluate(models[0], truth), models[0], seconds, root

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from photogram.camera import Camera, camera_model
-from photogram.config import FeatureConfig, MatchConfig
+from photogram.config import FeatureConfig, MatchConfig, PipelineConfig
 from photogram.executor import Executor, peak_rss_mb, resolve_executor
 from photogram.features.guided import guided_matches
 from photogram.features.harris import extract_harris
@@ -40,19 +40,42 @@ from photogram.io.workspace import Workspace, atomic_write_json, config_hash
 from photogram.progress import progress
 from photogram.scene.reconstruction import Image, Reconstruction
 from photogram.scene.two_view_geometry import TwoViewConfiguration
-from photogram.sfm.incremental import MapperOptions, MappingReport, incremental_mapping
+from photogram.sfm.incremental import MappingReport, incremental_mapping
 
 logger = logging.getLogger(__name__)
 
 
 @dataclass
 class StageReport:
-    """What a stage did: items processed and skipped, warnings, seconds."""
+    """What a stage did (every ``run_<stage>`` returns one; stages that make more say so in a subclass).
 
+    Attributes:
+        stage: the stage's name.
+        processed: items done now (images, pairs, registered images).
+        skipped: items already done by an earlier run with the same config.
+        failed: item name -> why it was left out.
+        seconds: wall time.
+    """
+
+    stage: str = ""
     processed: int = 0
     skipped: int = 0
     failed: dict[str, str] = field(default_factory=dict)
     seconds: float = 0.0
+
+    def to_json(self) -> dict:
+        return {"stage": self.stage, "processed": self.processed, "skipped": self.skipped,
+                "failed": dict(self.failed), "seconds": self.seconds}
+
+
+@dataclass
+class MappingStageReport(StageReport):
+    """:func:`run_mapping`'s report: the models (largest first), the mapper's report and the route taken
+    ("known", "exif", "unknown", or "given" for a mapper passed in)."""
+
+    models: list[Reconstruction] = field(default_factory=list)
+    mapping: MappingReport | None = None
+    route: str = ""
 
 
 def _camera_for(path: Path, image: np.ndarray, config: FeatureConfig) -> tuple[Camera, bool]:
@@ -244,25 +267,29 @@ def reconcile_image_source(workspace: Workspace, image_dir: str | Path, paths: l
     return removed
 
 
-def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureConfig | None = None,
-                 executor: Executor | None = None,
-                 gps_accuracy: tuple[float, float, float] | None = None, overwrite: bool = False) -> StageReport:
-    """Detect and describe features of every image of ``image_dir`` into the workspace database.
+def run_features(workspace: Workspace, config: PipelineConfig | None = None, images: str | Path | None = None, *,
+                 overwrite: bool = False, executor: Executor | None = None) -> StageReport:
+    """The features stage: detect and describe features of every image of the folder ``images`` (default:
+    the folder the workspace records) into the workspace database, with ``config.features``.
 
     Images are read and described by ``executor`` (default: ``config.num_workers`` local processes, 0:
     one per core; see :mod:`photogram.executor`) and written here, one transaction per image, in image
     order as they finish; images that already have keypoints are skipped. The EXIF GPS position of each
     image that has one becomes its pose prior (:func:`photogram.geo.store_gps_priors`, covariance from
-    ``gps_accuracy`` (σ east, north, up in metres), default :data:`photogram.geo.DEFAULT_GPS_ACCURACY`).
-    A changed config recomputes the features and drops the matches (see :func:`_begin_stage`).
-    Unreadable images are skipped with a warning naming the file and the reason. The workspace must
-    belong to ``image_dir`` (:func:`reconcile_image_source`; ``overwrite`` replaces another project).
+    ``config.georeferencing.gps_accuracy``, σ east, north, up in metres). A changed config recomputes the
+    features and drops the matches (see :func:`_begin_stage`). Unreadable images are skipped with a
+    warning naming the file and the reason. The workspace must belong to the folder
+    (:func:`reconcile_image_source`; ``overwrite`` replaces another project). Writes
+    ``reports/features.json``.
     """
-    config = config or FeatureConfig()
+    pipeline_config = config if config is not None else PipelineConfig()
+    image_dir = images if images is not None else _recorded_image_dir(workspace)
+    gps_accuracy = pipeline_config.georeferencing.gps_accuracy
+    config = pipeline_config.features
     if config.detector not in ("sift", "harris", "liop"):
         raise ValueError(f"unknown detector {config.detector!r}; use 'sift', 'harris' or 'liop'")
     start = time.perf_counter()
-    report = StageReport()
+    report = StageReport("features")
     paths = list_images(image_dir)  # raises on a folder without images
     reconcile_image_source(workspace, image_dir, paths, overwrite)
     if config.thermal is not None:
@@ -326,9 +353,9 @@ def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureCon
     finally:
         getattr(results, "close", lambda: None)()  # stops a pool whose results were not all consumed
     if db.images():
-        from photogram.geo import DEFAULT_GPS_ACCURACY, store_gps_priors
+        from photogram.geo import store_gps_priors
 
-        store_gps_priors(db, image_dir, gps_accuracy or DEFAULT_GPS_ACCURACY)
+        store_gps_priors(db, image_dir, gps_accuracy)
     if report.processed + report.skipped == 0:
         raise ValueError(f"{image_dir}: no readable image ({len(report.failed)} unreadable)")
     report.seconds = time.perf_counter() - start
@@ -338,7 +365,19 @@ def run_features(workspace: Workspace, image_dir: str | Path, config: FeatureCon
                                              "image_dir": str(Path(image_dir).resolve()),
                                              "camera_file": config.camera_file,
                                              "seconds": report.seconds, "peak_rss_mb": peak_rss_mb()})
+    atomic_write_json(workspace.reports_dir / "features.json", report.to_json())
     return report
+
+
+def _recorded_image_dir(workspace: Workspace) -> Path:
+    """The image folder the workspace belongs to (``project.json``, or the features stage's record)."""
+    recorded = workspace.image_source() or {}
+    folder = recorded.get("image_dir") or ((workspace.stage_record("features") or {}).get("info") or {}).get(
+        "image_dir")
+    if not folder:
+        raise ValueError(f"{workspace.root}: no image folder recorded; give the images (`photogram features IMAGES "
+                         f"-o {workspace.root}`)")
+    return Path(folder)
 
 
 def image_pairs(images: dict[int, str], config: MatchConfig, db=None) -> list[tuple[int, int]]:
@@ -435,16 +474,17 @@ def _match_and_verify(pair: tuple[int, int], cameras: tuple[Camera, Camera]):
     return pair, matches, geometry
 
 
-def run_matching(workspace: Workspace, config: MatchConfig | None = None,
+def run_matching(workspace: Workspace, config: PipelineConfig | None = None, *,
                  executor: Executor | None = None) -> StageReport:
-    """Match the selected pairs and verify each geometrically; both are stored per pair, in pair order
-    as they finish (``executor``: where the pairs run, default ``config.num_workers`` local processes).
+    """The matching stage: match the selected pairs and verify each geometrically (``config.matching``);
+    both are stored per pair, in pair order as they finish (``executor``: where the pairs run, default
+    ``config.matching.num_workers`` local processes). Writes ``reports/matching.json``.
 
     Pairs already verified are skipped; a changed config recomputes every pair (see :func:`_begin_stage`).
     """
-    config = config or MatchConfig()
+    config = (config if config is not None else PipelineConfig()).matching
     start = time.perf_counter()
-    report = StageReport()
+    report = StageReport("matching")
     digest = stage_hash(config)
     _begin_stage(workspace, "matching", digest, ("two_view_geometries", "matches"), ("mapping",))
     db = workspace.db
@@ -480,6 +520,7 @@ def run_matching(workspace: Workspace, config: MatchConfig | None = None,
                 report.skipped, report.seconds)
     workspace.mark_done("matching", digest, {"pairs": report.processed + report.skipped, "seconds": report.seconds,
                                              "peak_rss_mb": peak_rss_mb()})
+    atomic_write_json(workspace.reports_dir / "matching.json", report.to_json())
     return report
 
 
@@ -528,18 +569,27 @@ def _drop_model_dependent_reports(workspace: Workspace) -> None:
                     "evaluate` again for a new evaluation)", workspace.root, ", reports/".join(dropped))
 
 
-def run_mapping(workspace: Workspace, options: MapperOptions | None = None, write_models: bool = True,
-                image_dir: str | Path | None = None, mapper=None,
-                gps_priors: bool = True) -> tuple[list[Reconstruction], MappingReport]:
-    """Incremental mapping from the database; models are written to ``sparse/<k>/`` with a PLY cloud
-    (points coloured from the images in ``image_dir`` when given). ``mapper`` replaces
-    :func:`incremental_mapping` (same signature), e.g. :func:`photogram.sfm.projective.uncalibrated_mapper`;
-    a report with ``summary()`` is written into the mapping report. With pose priors in the database
-    (EXIF GPS), the calibrated mapper adjusts with them (unless ``gps_priors`` is False) and every model
-    is georeferenced (:func:`photogram.georef.georeference_models`, a robust Sim3 when it was not
-    adjusted with them): written in the local ENU frame in metres, with
-    ``georeference.json`` (GPS residuals, outliers) and ``cameras_geo.csv`` (WGS84, UTM) beside it."""
-    options = options or MapperOptions()
+def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, images: str | Path | None = None,
+                write_models: bool = True, mapper=None) -> MappingStageReport:
+    """The mapping stage: the models of the verified pairs in the database, written to ``sparse/<k>/``
+    with a PLY cloud (points coloured from the images of ``images``, default the workspace's folder).
+
+    The route comes from ``config.mapping.intrinsics`` and the camera file
+    (:func:`mapping_route`: the calibrated incremental mapper for "known" and "exif", the projective
+    route for "unknown"); ``mapper`` replaces it (same signature as :func:`incremental_mapping`, e.g.
+    :func:`photogram.sfm.projective.uncalibrated_mapper`; its report's ``summary()`` goes into the mapping
+    report). The mapper's options are :meth:`PipelineConfig.mapper_options`. With pose priors in the
+    database (EXIF GPS), the calibrated mapper adjusts with them (unless
+    ``config.georeferencing.gps_priors`` is False) and every model is georeferenced
+    (:func:`photogram.georef.georeference_models`, a robust Sim3 when it was not adjusted with them):
+    written in the local ENU frame in metres, with ``georeference.json`` (GPS residuals, outliers) and
+    ``cameras_geo.csv`` (WGS84, UTM) beside it. The calibrated route is skipped when it already ran with
+    the same options on the same database and its models are unchanged. Writes ``reports/mapping.json``.
+    """
+    pipeline_config = config if config is not None else PipelineConfig()
+    options = pipeline_config.mapper_options()
+    gps_priors = pipeline_config.georeferencing.gps_priors
+    image_dir = images
     start = time.perf_counter()
     from photogram._kernels import warm_kernels
 
@@ -547,6 +597,10 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
     if image_dir is None:  # the folder the features stage read, when it recorded one
         record = workspace.stage_record("features") or {}
         image_dir = (record.get("info") or {}).get("image_dir")
+    route = "given"
+    if mapper is None:
+        route, mapper = mapping_route(workspace, pipeline_config.mapping.intrinsics,
+                                      pipeline_config.features.camera_file)
     db = workspace.db
     digest = config_hash({"options": asdict(options), "gps_priors": gps_priors, "inputs": db.counts(),
                           "image_dir": None if image_dir is None else str(image_dir),
@@ -556,7 +610,7 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
         if done is not None:
             logger.info("mapping: done with the same options and inputs; %d model(s) read from %s", len(done[0]),
                         workspace.sparse_root)
-            return done
+            return _mapping_stage_report(*done, route, db, time.perf_counter() - start, skipped=True)
     models_before = _models_digest(workspace) if write_models else None
     cameras = db.cameras()
     images = {image_id: Image(image_id, record.name, record.camera_id, None,
@@ -625,7 +679,16 @@ def run_mapping(workspace: Workspace, options: MapperOptions | None = None, writ
                               "image_dir": None if image_dir is None else str(image_dir),
                               "models": _models_digest(workspace)})
     workspace.mark_done("mapping", digest)
-    return models, report
+    return _mapping_stage_report(models, report, route, db, time.perf_counter() - start)
+
+
+def _mapping_stage_report(models: list[Reconstruction], mapping: MappingReport, route: str, db, seconds: float,
+                          skipped: bool = False) -> MappingStageReport:
+    names = {image_id: record.name for image_id, record in db.images().items()}
+    registered = sum(len(m.registered_image_ids()) for m in models)
+    return MappingStageReport("mapping", 0 if skipped else registered, registered if skipped else 0,
+                              {names.get(i, str(i)): why for i, why in mapping.unregistered_reasons.items()},
+                              seconds, models, mapping, route)
 
 
 def _finished_mapping(workspace: Workspace) -> tuple[list[Reconstruction], MappingReport] | None:
@@ -680,6 +743,68 @@ def mapping_route(workspace: Workspace, intrinsics: str = "auto", camera_file: s
 
 
 @dataclass
+class ThermalStageReport(StageReport):
+    """:func:`run_thermal`'s report: the document written to ``reports/thermal.json``."""
+
+    document: dict = field(default_factory=dict)
+
+
+@dataclass
+class DenseStageReport(StageReport):
+    """:func:`run_dense`'s report: the dense pipeline's :class:`photogram.dense.pipeline.DenseReport`."""
+
+    dense: object | None = None
+
+
+def _read_models(workspace: Workspace) -> list[Reconstruction]:
+    from photogram.io.colmap_model import read_model
+
+    return [read_model(workspace.sparse_dir(k, create=False)) for k in workspace.model_indices()]
+
+
+def run_thermal(workspace: Workspace, config: PipelineConfig | None = None, *, images: str | Path | None = None,
+                models: list[Reconstruction] | None = None) -> ThermalStageReport:
+    """The thermal stage: per-point values of every model sampled from the original radiometric files
+    (:func:`photogram.thermal.stage.compute_thermal_products`: ``sparse/<k>/points3D_thermal.ply``, the
+    consistency report ``reports/thermal.json`` and its plots), with ``config.thermal.linear`` as the
+    raw-count conversion. ``models`` default to those on disk; the images to the workspace's folder.
+    """
+    from photogram.thermal.radiometric import RadiometricCalibration
+    from photogram.thermal.stage import compute_thermal_products
+
+    config = config if config is not None else PipelineConfig()
+    start = time.perf_counter()
+    image_dir = images if images is not None else _recorded_image_dir(workspace)
+    models = models if models is not None else _read_models(workspace)
+    linear = config.thermal.linear
+    try:  # the images the features stage left out (e.g. nearly uniform), for the report
+        import json
+
+        skipped = json.loads((workspace.reports_dir / "features.json").read_text()).get("failed", {})
+    except (OSError, ValueError):
+        skipped = {}
+    _, document = compute_thermal_products(workspace, image_dir, models,
+                                           RadiometricCalibration.linear(*linear) if linear else None,
+                                           config.features.thermal, skipped)
+    return ThermalStageReport("thermal", sum(m.get("points", 0) for m in document.get("models", [])), 0,
+                              dict(skipped), time.perf_counter() - start, document)
+
+
+def run_dense(workspace: Workspace, config: PipelineConfig | None = None, *,
+              images: str | Path | None = None) -> DenseStageReport:
+    """The dense stage: depth maps, fused points and a mesh of model ``config.dense.model``
+    (:func:`photogram.dense.pipeline.densify_workspace` with ``config.dense.options``; ``reports/dense.json``)."""
+    from photogram.dense.pipeline import densify_workspace
+
+    config = config if config is not None else PipelineConfig()
+    start = time.perf_counter()
+    dense = densify_workspace(workspace.root, config.dense.options, config.dense.model, images)
+    computed = sum(v == "computed" for v in dense.depth_maps.values())
+    return DenseStageReport("dense", computed, len(dense.depth_maps) - computed, dict(dense.skipped),
+                            time.perf_counter() - start, dense)
+
+
+@dataclass
 class ReconstructResult:
     """What :func:`reconstruct` did, stage by stage.
 
@@ -706,14 +831,17 @@ class ReconstructResult:
     seconds: dict[str, float] = field(default_factory=dict)
 
 
-def reconstruct(images: str | Path, workspace: Workspace, config=None, overwrite: bool = False) -> ReconstructResult:
+def reconstruct(images: str | Path, workspace: Workspace, config: PipelineConfig | None = None,
+                overwrite: bool = False) -> ReconstructResult:
     """Every stage of ``photogram reconstruct``, in order, on the folder ``images`` into ``workspace``.
 
     The order is decided here: features → matching → mapping (the intrinsics route of
-    ``config.mapping.intrinsics``) → thermal (when ``config.features.thermal`` is set) → dense (when
-    ``config.dense.enabled``) → report (when ``config.report``). The resolved config is saved first as
-    ``WORKSPACE/config.yaml``. Every stage skips the work it already did with the same config, so a
-    re-run resumes and a second run with the same config does no work.
+    ``config.mapping.intrinsics``; georeferencing when the images carry GPS) → thermal (when
+    ``config.features.thermal`` is set) → dense (when ``config.dense.enabled``) → report (when
+    ``config.report``). Each stage is ``run_<stage>(workspace, config)`` and returns a
+    :class:`StageReport`. The resolved config is saved first as ``WORKSPACE/config.yaml``. Every stage
+    skips the work it already did with the same config, so a re-run resumes and a second run with the
+    same config does no work.
 
     Args:
         images: folder of images.
@@ -723,40 +851,22 @@ def reconstruct(images: str | Path, workspace: Workspace, config=None, overwrite
     Returns:
         :class:`ReconstructResult`.
     """
-    from photogram.config import PipelineConfig, save_config
+    from photogram.config import save_config
 
     config = config if config is not None else PipelineConfig()
     save_config(workspace.root, config)
-    seconds: dict[str, float] = {}
-    start = time.perf_counter()
-    features = run_features(workspace, images, config.features, gps_accuracy=config.georeferencing.gps_accuracy,
-                            overwrite=overwrite)
-    seconds["features"] = time.perf_counter() - start
-    start = time.perf_counter()
-    matching = run_matching(workspace, config.matching)
-    seconds["matching"] = time.perf_counter() - start
-    start = time.perf_counter()
-    route, route_mapper = mapping_route(workspace, config.mapping.intrinsics, config.features.camera_file)
-    models, mapping = run_mapping(workspace, config.mapper_options(), image_dir=images, mapper=route_mapper,
-                                  gps_priors=config.georeferencing.gps_priors)
-    seconds["mapping"] = time.perf_counter() - start
-    result = ReconstructResult(models, mapping, features, matching, route, seconds=seconds)
+    features = run_features(workspace, config, images, overwrite=overwrite)
+    matching = run_matching(workspace, config)
+    mapping = run_mapping(workspace, config, images=images)
+    models = mapping.models
+    seconds = {"features": features.seconds, "matching": matching.seconds, "mapping": mapping.seconds}
+    result = ReconstructResult(models, mapping.mapping, features, matching, mapping.route, seconds=seconds)
     if config.thermal_enabled and models:  # per-point temperatures, reports/thermal.json
-        from photogram.thermal.radiometric import RadiometricCalibration
-        from photogram.thermal.stage import run_thermal
-
-        start = time.perf_counter()
-        linear = config.thermal.linear
-        _, result.thermal = run_thermal(workspace, images, models,
-                                        RadiometricCalibration.linear(*linear) if linear else None,
-                                        config.features.thermal, features.failed)
-        seconds["thermal"] = time.perf_counter() - start
+        thermal = run_thermal(workspace, config, images=images, models=models)
+        result.thermal, seconds["thermal"] = thermal.document, thermal.seconds
     if config.dense.enabled and models:  # depth maps, fused points, mesh of one model
-        from photogram.dense.pipeline import run_dense
-
-        start = time.perf_counter()
-        result.dense = run_dense(workspace.root, config.dense.options, config.dense.model, images)
-        seconds["dense"] = time.perf_counter() - start
+        dense = run_dense(workspace, config, images=images)
+        result.dense, seconds["dense"] = dense.dense, dense.seconds
     if config.report:
         from photogram.report import write_report
 
@@ -764,5 +874,5 @@ def reconstruct(images: str | Path, workspace: Workspace, config=None, overwrite
             result.report_path = Path(write_report(workspace.root, image_dir=images))
         except (OSError, ValueError) as err:  # the model is written; a failed report loses nothing
             result.report_error = str(err)
-            logger.warning("no report: %s", err)
+            logger.info("no report: %s", err)
     return result

@@ -7,10 +7,11 @@ import sqlite3
 
 import pytest
 
+from photogram.config import FeatureConfig, MatchConfig, PipelineConfig
 from photogram.datasets.strecha import shared_data_dir
 from photogram.features.sift import SiftOptions
 from photogram.io.workspace import Workspace
-from photogram.pipeline import FeatureConfig, MatchConfig, run_features, run_matching
+from photogram.pipeline import run_features, run_matching
 
 pytest.importorskip("distributed", reason="dask.distributed is not installed (pip install 'photogram[dask]')")
 
@@ -32,16 +33,16 @@ def test_dask_local_cluster_gives_the_same_database(tmp_path):
     images = shared_data_dir() / "rbe549-unity-hall"
     if not images.is_dir():
         pytest.skip(f"real dataset rbe549-unity-hall not found under {shared_data_dir()} (set PHOTOGRAM_DATA)")
-    features = FeatureConfig(sift=SiftOptions(max_image_size=640, max_num_features=2000), num_workers=2)
-    matching = MatchConfig(num_workers=2)
+    config = PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_image_size=640, max_num_features=2000),
+                                                   num_workers=2), matching=MatchConfig(num_workers=2))
     with Workspace(tmp_path / "local") as ws:
         local = LocalExecutor(2)
-        run_features(ws, images, features, executor=local)
-        done = run_matching(ws, matching, executor=local)
+        run_features(ws, config, images, executor=local)
+        done = run_matching(ws, config, executor=local)
     with DaskExecutor(local_workers=2) as dask, Workspace(tmp_path / "dask") as ws:
         assert dask.num_workers() == 2
-        run_features(ws, images, features, executor=dask)
-        report = run_matching(ws, matching, executor=dask)
+        run_features(ws, config, images, executor=dask)
+        report = run_matching(ws, config, executor=dask)
     assert done.processed == report.processed == 10  # 5 images, exhaustive
     a, b = _dump(tmp_path / "local" / "database.db"), _dump(tmp_path / "dask" / "database.db")
     assert len(a["keypoints"]) == 5 and sum(r[1] > 0 for r in a["two_view_geometries"]) >= 4

@@ -11,10 +11,11 @@ import shutil
 import numpy as np
 import pytest
 
+from photogram.config import FeatureConfig, MappingConfig, MatchConfig, PipelineConfig
 from photogram.features.sift import SiftOptions
 from photogram.geo import read_position_priors
 from photogram.io.workspace import Workspace
-from photogram.pipeline import FeatureConfig, MatchConfig, run_features, run_mapping, run_matching
+from photogram.pipeline import run_features, run_mapping, run_matching
 from photogram.scene.aerial import SurveyOptions, render_survey
 
 N, OUTLIER, NO_GPS = 24, 5, (10, 11)
@@ -35,18 +36,19 @@ def test_rendered_survey_with_gps_priors(tmp_path):
                                                               no_gps=NO_GPS))
     assert (tmp_path / "truth.json").is_file()
     with Workspace(tmp_path / "ws") as ws:
-        run_features(ws, tmp_path / "images", FeatureConfig(sift=SiftOptions(max_image_size=640,
-                                                                             max_num_features=2000)))
+        config = PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_image_size=640, max_num_features=2000)),
+                                matching=MatchConfig(pairs="gps:6"), mapping=MappingConfig(intrinsics="exif"))
+        run_features(ws, config, tmp_path / "images")
         priors = read_position_priors(ws.db)
         assert len(priors) == N - len(NO_GPS)  # priors only where the EXIF has GPS
-        run_matching(ws, MatchConfig(pairs="gps:6"))
+        run_matching(ws, config)
         verified = {i for p in ws.db.pairs_with_two_view_geometry(30) for i in p}
         assert all(ws.db.image_id(survey.names[k]) in verified for k in NO_GPS)  # paired by name order
     shutil.copytree(tmp_path / "ws", tmp_path / "ws_no_prior")
     with Workspace(tmp_path / "ws") as ws:
-        models, _ = run_mapping(ws)
+        models = run_mapping(ws, config).models
     with Workspace(tmp_path / "ws_no_prior") as ws:
-        plain, _ = run_mapping(ws, gps_priors=False)
+        plain = run_mapping(ws, config.override({"georeferencing.gps_priors": False})).models
     assert len(models[0].registered_image_ids()) == N and len(plain[0].registered_image_ids()) == N
     with_priors, errors = _centre_rmse(models[0], survey, priors.frame)
     without, _ = _centre_rmse(plain[0], survey, priors.frame)

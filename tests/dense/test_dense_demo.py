@@ -12,7 +12,7 @@ from photogram.camera import Camera
 from photogram.demo import run_reconstruction_demo
 from photogram.dense.evaluation import depth_accuracy
 from photogram.dense.mesh import MeshOptions
-from photogram.dense.pipeline import DenseConfig, run_dense
+from photogram.dense.pipeline import DenseConfig, densify_workspace
 from photogram.geometry.rigid import umeyama
 from photogram.scene.render import box_room_scene, render_depth
 from photogram.scene.synthetic import look_at
@@ -23,7 +23,7 @@ pytestmark = pytest.mark.slow
 def test_demo_scene_dense_against_true_depth(tmp_path) -> None:
     views, seed = 5, 2
     _, rec, _, root = run_reconstruction_demo(str(tmp_path / "demo"), num_views=views, seed=seed)
-    report = run_dense(root / "workspace", DenseConfig(max_image_size=320, num_workers=2,
+    report = densify_workspace(root / "workspace", DenseConfig(max_image_size=320, num_workers=2,
                                                        mesh=MeshOptions(method="sdf")), 0, root / "images")
     # the demo's truth (as run_reconstruction_demo draws it)
     patches = box_room_scene(np.random.default_rng(seed))

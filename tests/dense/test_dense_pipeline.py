@@ -11,7 +11,7 @@ import pytest
 
 from photogram.dense.evaluation import depth_accuracy
 from photogram.dense.mesh import MeshOptions
-from photogram.dense.pipeline import DenseConfig, dense_reconstruct, run_dense, write_pictures
+from photogram.dense.pipeline import DenseConfig, dense_reconstruct, densify_workspace, write_pictures
 from photogram.geometry.rigid import Rigid3
 from photogram.io.ply import read_ply
 from photogram.io.workspace import Workspace
@@ -65,10 +65,10 @@ def test_image_without_neighbours_gets_a_warning_and_no_depth_map(dense_scene, t
 
 def test_workspace_without_a_sparse_model_is_a_clear_error(tmp_path) -> None:
     with pytest.raises(FileNotFoundError, match="not a photogram workspace"):
-        run_dense(tmp_path / "nothing")
+        densify_workspace(tmp_path / "nothing")
     Workspace(tmp_path / "ws").close()
     with pytest.raises(FileNotFoundError, match="no sparse model 0"):
-        run_dense(tmp_path / "ws")
+        densify_workspace(tmp_path / "ws")
     run = subprocess.run([sys.executable, "-m", "photogram.cli", "dense", str(tmp_path / "ws"), "--quiet"],
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 1 and "no sparse model 0" in run.stderr

@@ -15,7 +15,6 @@ pairs within 7 images), with the lab calibration (Metashape XML) as the camera:
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import shutil
@@ -24,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from photogram.config import FeatureConfig, MatchConfig, PipelineConfig
 from photogram.datasets.strecha import shared_data_dir
 from photogram.evaluation import control_point_errors, evaluate, read_ground_truth
 from photogram.features.sift import SiftOptions
@@ -32,18 +32,15 @@ from photogram.io.metashape import read_metashape_cameras
 from photogram.io.ply import read_ply
 from photogram.io.workspace import Workspace
 from photogram.pipeline import (
-    FeatureConfig,
-    MatchConfig,
     _camera_for,
     mapping_route,
     run_features,
     run_mapping,
     run_matching,
 )
-from photogram.sfm.incremental import MapperOptions
 from photogram.thermal.preprocess import PREPROCESS_METHODS, PreprocessOptions, preprocess_for_detection
 from photogram.thermal.radiometric import read_radiometric
-from photogram.thermal.stage import THERMAL_PLY, run_thermal
+from photogram.thermal.stage import THERMAL_PLY, compute_thermal_products
 from photogram.thermal.temperatures import sample_bilinear
 
 ROOT = shared_data_dir() / "thermitage-DUNR-TIR"
@@ -72,11 +69,11 @@ def calibrated(tmp_path_factory):
     root = tmp_path_factory.mktemp("thermitage")
     digests = {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in list_images(TIFFS)}
     with Workspace(root / "ws") as ws:
-        run_features(ws, TIFFS, _features(str(CAMERA)))
-        run_matching(ws, MATCHING)
-        models, _report = run_mapping(ws, dataclasses.replace(MapperOptions(), refine_focal=False, refine_extra=False),
-                                     image_dir=TIFFS)
-        temps, document = run_thermal(ws, TIFFS, models, preprocess=PreprocessOptions("clahe"))
+        config = PipelineConfig(features=_features(str(CAMERA)), matching=MATCHING)  # the lab K is kept
+        run_features(ws, config, TIFFS)
+        run_matching(ws, config)
+        models = run_mapping(ws, config, images=TIFFS).models
+        temps, document = compute_thermal_products(ws, TIFFS, models, preprocess=PreprocessOptions("clahe"))
     return root, models, temps, document, digests
 
 
@@ -156,10 +153,10 @@ def test_uncalibrated_route_recovers_the_focal_length(calibrated, tmp_path):
         for camera_id in ws.db.cameras():
             camera.camera_id = camera_id
             ws.db.update_camera(camera, prior_focal_length=prior)
-        run_matching(ws, MATCHING)
+        run_matching(ws, PipelineConfig(matching=MATCHING))
         route, mapper = mapping_route(ws, "unknown", None)
         assert route == "unknown"
-        uncal, _report = run_mapping(ws, MapperOptions(), write_models=False, mapper=mapper)
+        uncal = run_mapping(ws, PipelineConfig(), write_models=False, mapper=mapper).models
     best = max(uncal, key=lambda m: len(m.registered_image_ids()))
     calibrated_ids = max(models, key=lambda m: len(m.registered_image_ids())).registered_image_ids()
     assert len(set(best.registered_image_ids()) & set(calibrated_ids)) >= 43

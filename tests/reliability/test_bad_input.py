@@ -18,11 +18,12 @@ import pytest
 
 from photogram.camera import Camera
 from photogram.cli import main
+from photogram.config import FeatureConfig, MappingConfig, MatchConfig, PipelineConfig
 from photogram.features.sift import SiftOptions
 from photogram.io.colmap_db import ColmapDatabase
 from photogram.io.colmap_model import read_model
 from photogram.io.workspace import Workspace
-from photogram.pipeline import FeatureConfig, MatchConfig, run_features, run_mapping, run_matching
+from photogram.pipeline import run_features, run_mapping, run_matching
 from photogram.scene.render import box_room_scene, render
 from photogram.scene.synthetic import look_at
 from photogram.scene.two_view_geometry import TwoViewConfiguration
@@ -48,11 +49,15 @@ def _arc_views(patches, folder, names, spread=0.4, camera=CAMERA, angles=None, b
 def _reconstruct(images, workspace, camera_file=None, **mapper):
     """Run the three stages in-process; returns (features report, models, mapping report)."""
     with Workspace(workspace) as ws:
-        report = run_features(ws, images, FeatureConfig(sift=SiftOptions(max_num_features=1500),
-                                                        camera_file=camera_file, num_workers=1))
-        run_matching(ws, MatchConfig(num_workers=1))
-        models, mapping = run_mapping(ws, MapperOptions(refine_focal=False, refine_extra=False, **mapper),
-                                      image_dir=images)
+        config = PipelineConfig(
+            features=FeatureConfig(sift=SiftOptions(max_num_features=1500), camera_file=camera_file, num_workers=1),
+            matching=MatchConfig(num_workers=1),
+            mapping=MappingConfig(intrinsics="auto" if camera_file else "exif", refine_intrinsics="fixed",
+                                  options=MapperOptions(**mapper)))
+        report = run_features(ws, config, images)
+        run_matching(ws, config)
+        done = run_mapping(ws, config, images=images)
+        models, mapping = done.models, done.mapping
         names = {i: r.name for i, r in ws.db.images().items()}
     reasons = {names[i]: why for i, why in mapping.unregistered_reasons.items()}
     return report, models, reasons
@@ -188,14 +193,16 @@ def test_full_disk_is_a_clear_error_and_keeps_the_database(tmp_path, monkeypatch
 
     monkeypatch.setattr(ColmapDatabase, "add_descriptors", failing)
     with Workspace(tmp_path / "ws") as ws, pytest.raises(OSError, match="No space left on device"):
-        run_features(ws, folder, FeatureConfig(sift=SiftOptions(max_num_features=500), num_workers=1))
+        run_features(ws, PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_num_features=500), num_workers=1)),
+                             folder)
     monkeypatch.setattr(ColmapDatabase, "add_descriptors", original)
     with ColmapDatabase(tmp_path / "ws" / "database.db", readonly=True) as db:
         db.integrity_check()
         complete = [i for i in db.image_ids() if db.has_keypoints(i)]
         assert len(complete) == 2  # the failed image's transaction was rolled back
     with Workspace(tmp_path / "ws") as ws:
-        again = run_features(ws, folder, FeatureConfig(sift=SiftOptions(max_num_features=500), num_workers=1))
+        config = PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_num_features=500), num_workers=1))
+        again = run_features(ws, config, folder)
     assert again.skipped == 2 and again.processed == 2
     with sqlite3.connect(tmp_path / "ws" / "database.db") as con:
         assert con.execute("PRAGMA integrity_check").fetchone()[0] == "ok"

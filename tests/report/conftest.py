@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 
 from photogram.camera import Camera
+from photogram.config import FeatureConfig, MatchConfig, PipelineConfig
 from photogram.features.sift import SiftOptions
 from photogram.io.workspace import Workspace
-from photogram.pipeline import FeatureConfig, MatchConfig, run_features, run_mapping, run_matching
+from photogram.pipeline import run_features, run_mapping, run_matching
 from photogram.scene.render import box_room_scene, render
 from photogram.scene.synthetic import look_at
-from photogram.sfm.incremental import MapperOptions
 
 
 @pytest.fixture(scope="session")
@@ -27,9 +27,11 @@ def room_workspace(tmp_path_factory):
         cv2.imwrite(str(images / f"view_{k}.png"), render(patches, camera, look_at(center, np.array([0.2, 0.6, 2.0]))))
     (root / "camera.txt").write_text("1 PINHOLE 480 360 390 390 240 180\n")
     with Workspace(root / "ws") as ws:
-        run_features(ws, images, FeatureConfig(sift=SiftOptions(max_num_features=1500),
-                                               camera_file=str(root / "camera.txt"), num_workers=1))
-        run_matching(ws, MatchConfig(num_workers=1))
-        models, _ = run_mapping(ws, MapperOptions(refine_focal=False, refine_extra=False), image_dir=images)
+        config = PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_num_features=1500),
+                                                       camera_file=str(root / "camera.txt"), num_workers=1),
+                                matching=MatchConfig(num_workers=1))  # the camera file's intrinsics are kept
+        run_features(ws, config, images)
+        run_matching(ws, config)
+        models = run_mapping(ws, config, images=images).models
     assert models and len(models[0].registered_image_ids()) == 5
     return root / "ws"

@@ -16,15 +16,15 @@ import numpy as np
 import pytest
 
 from photogram.camera import Camera
+from photogram.config import FeatureConfig, MatchConfig, PipelineConfig
 from photogram.features.sift import SiftOptions
 from photogram.geometry.rotation import relative_rotation_error_deg
 from photogram.io.workspace import Workspace
 from photogram.mosaic import orthophoto
-from photogram.pipeline import FeatureConfig, MatchConfig, run_features, run_mapping, run_matching
+from photogram.pipeline import run_features, run_mapping, run_matching
 from photogram.scene.render import TexturedPatch, random_texture, render
 from photogram.scene.synthetic import look_at
 from photogram.scene.two_view_geometry import TwoViewConfiguration
-from photogram.sfm.incremental import MapperOptions
 from photogram.sfm.planar import fit_plane, plane_from_world
 
 pytestmark = pytest.mark.slow
@@ -54,15 +54,17 @@ def test_rendered_plane_reconstructs_from_homographies(tmp_path):
     poses = floor_scene(images)
     (tmp_path / "camera.txt").write_text("1 PINHOLE 800 600 650 650 400 300\n")
     with Workspace(tmp_path / "workspace") as ws:
-        run_features(ws, images, FeatureConfig(sift=SiftOptions(max_image_size=800, max_num_features=4096),
-                                               camera_file=str(tmp_path / "camera.txt")))
-        run_matching(ws, MatchConfig(num_workers=1))
+        config = PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_image_size=800, max_num_features=4096),
+                                                       camera_file=str(tmp_path / "camera.txt")),
+                                matching=MatchConfig(num_workers=1))  # the camera file's intrinsics are kept
+        run_features(ws, config, images)
+        run_matching(ws, config)
         configs = {g.config for g in ws.db.all_two_view_geometries().values() if g.num_inliers}
         assert configs == {TwoViewConfiguration.PLANAR}
-        e_only, report = run_mapping(ws, MapperOptions(refine_focal=False, refine_extra=False,
-                                                       init_from_homography=False), write_models=False)
-        assert e_only == [] and len(report.unregistered_reasons) == 8
-        models, report = run_mapping(ws, MapperOptions(refine_focal=False, refine_extra=False), image_dir=images)
+        e_only = run_mapping(ws, config.override({"mapping.options.init_from_homography": False}), write_models=False)
+        assert e_only.models == [] and len(e_only.mapping.unregistered_reasons) == 8
+        done = run_mapping(ws, config, images=images)
+        models, report = done.models, done.mapping
     assert len(models) == 1 and not report.unregistered_reasons
     rec = models[0]
     by_name = {rec.images[i].name: i for i in rec.registered_image_ids()}

@@ -56,12 +56,12 @@ def print_dense_report(report, where) -> None:
 def _cmd_dense(args: argparse.Namespace) -> int:
     from photogram.commands.pipeline_options import config_from_args
     from photogram.config import PipelineConfig, read_workspace_config
-    from photogram.dense.pipeline import run_dense
+    from photogram.dense.pipeline import densify_workspace
 
     setup_logging(args)
     saved = read_workspace_config(args.workspace) if Path(args.workspace).is_dir() else None
     config = config_from_args(args, saved or PipelineConfig())
-    report = run_dense(args.workspace, config.dense.options, args.model, args.images)
+    report = densify_workspace(args.workspace, config.dense.options, args.model, args.images)
     print_dense_report(report, f"{args.workspace}/dense/{args.model}")
     return 0 if report.num_points else 1
 

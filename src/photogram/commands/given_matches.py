@@ -55,6 +55,6 @@ def reconstruct_given_matches(args: argparse.Namespace) -> int:
         config = config_from_args(args)
         if config.mapping.refine_intrinsics == "auto":  # the given camera is known: fixed by default
             config = config.override({"mapping.refine_intrinsics": "fixed"})
-        models, mapping = run_mapping(ws, config.mapper_options(), image_dir=given.folder)
-    print_models(models, mapping, args.output)
-    return 0 if models else 1
+        report = run_mapping(ws, config, images=given.folder)
+    print_models(report.models, report.mapping, args.output)
+    return 0 if report.models else 1

@@ -189,8 +189,7 @@ def _cmd_features(args: argparse.Namespace) -> int:
     config = config_from_args(args)
     setup_logging(args, args.output)
     with Workspace(args.output) as ws, ws.exclusive("photogram features"):
-        report = run_features(ws, args.images, config.features, gps_accuracy=config.georeferencing.gps_accuracy,
-                              overwrite=args.overwrite)
+        report = run_features(ws, config, args.images, overwrite=args.overwrite)
         save_config(ws.root, config)
     print(f"photogram features: {report.processed} images processed, {report.skipped} already done, "
           f"{len(report.failed)} skipped, {report.seconds:.1f} s")
@@ -199,34 +198,38 @@ def _cmd_features(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_match(args: argparse.Namespace) -> int:
+def _continue_workspace(args: argparse.Namespace, stage: str, run):
+    """Run one later stage on an existing workspace: its lock and log, the earlier stages checked, the
+    workspace's config with the options given over it, ``run(workspace, config)``, the config saved back.
+    Returns (the stage's report, image id -> name)."""
     from photogram.config import save_config
     from photogram.io.workspace import Workspace
-    from photogram.pipeline import require_stages, run_matching
+    from photogram.pipeline import require_stages
 
-    with Workspace(args.workspace, must_exist=True) as ws, ws.exclusive("photogram match"):
+    with Workspace(args.workspace, must_exist=True) as ws, ws.exclusive(f"photogram {args.command}"):
         setup_logging(args, args.workspace)
-        require_stages(ws, "matching")
+        require_stages(ws, stage)
         config = config_from_args(args, workspace_config(ws))
-        report = run_matching(ws, config.matching)
+        report = run(ws, config)
         save_config(ws.root, config)
+        return report, {i: r.name for i, r in ws.db.images().items()}
+
+
+def _cmd_match(args: argparse.Namespace) -> int:
+    from photogram.pipeline import run_matching
+
+    report, _ = _continue_workspace(args, "matching", run_matching)
     print(f"photogram match: {report.processed} pairs matched and verified, {report.skipped} already done, "
           f"{report.seconds:.1f} s")
     return 0
 
 
 def _cmd_map(args: argparse.Namespace) -> int:
-    from photogram.config import save_config
-    from photogram.io.workspace import Workspace
-    from photogram.pipeline import require_stages, run_mapping
+    from photogram.pipeline import run_mapping
 
-    with Workspace(args.workspace, must_exist=True) as ws, ws.exclusive("photogram map"):
-        setup_logging(args, args.workspace)
-        require_stages(ws, "mapping")
-        config = config_from_args(args, workspace_config(ws))
-        models, mapping = run_mapping(ws, config.mapper_options(), image_dir=args.images,
-                                      gps_priors=config.georeferencing.gps_priors)
-        save_config(ws.root, config)
-        names = {i: r.name for i, r in ws.db.images().items()}
-    print_models(models, mapping, args.workspace, names)
-    return 0 if models else 1
+    report, names = _continue_workspace(args, "mapping",
+                                        lambda ws, config: run_mapping(ws, config, images=args.images))
+    print_models(report.models, report.mapping, args.workspace, names)
+    for line in getattr(report.mapping, "lines", list)():  # the uncalibrated route's stages and recovered K
+        print("  " + line)
+    return 0 if report.models else 1

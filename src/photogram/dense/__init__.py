@@ -1,5 +1,10 @@
 """Dense reconstruction on the CPU: two-view stereo, multi-view depth maps, fusion, meshing.
 
+Owns everything between the sparse model and the surface: undistorted views, depth and normal maps,
+fused points and the mesh, resumable per image. It builds on camera, geometry, io, scene and
+undistort (and features for the two-view stereo matcher); the pipeline calls
+:func:`~photogram.dense.pipeline.densify_workspace`.
+
 * :mod:`~photogram.dense.stereo`: rectification from poses, SGBM / BM, left–right check, depth.
 * :mod:`~photogram.dense.neighbours`: source views and depth ranges from the sparse model.
 * :mod:`~photogram.dense.planesweep`: multi-view depth + normal maps (plane sweep, windowed NCC).
@@ -7,5 +12,5 @@
   normals, visibility (and temperatures).
 * :mod:`~photogram.dense.mesh`: screened Poisson (Open3D, ``photogram[mesh]``) or a signed-distance
   surface with marching cubes; PLY and OBJ.
-* :mod:`~photogram.dense.pipeline`: ``run_dense(workspace)`` and ``dense_reconstruct(model, images, out)``.
+* :mod:`~photogram.dense.pipeline`: ``densify_workspace(workspace)`` and ``dense_reconstruct(model, images, out)``.
 """

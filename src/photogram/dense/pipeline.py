@@ -1,6 +1,6 @@
 """The dense stage: undistortion → depth maps → fusion → mesh, resumable and parallel over images.
 
-:func:`run_dense` works on a workspace (``photogram dense WORKSPACE``): model ``sparse/<k>`` is
+:func:`densify_workspace` works on a workspace (``photogram dense WORKSPACE``): model ``sparse/<k>`` is
 undistorted into ``dense/<k>/`` (``images/``, ``sparse/``: :func:`photogram.undistort.undistort_workspace`),
 then :func:`dense_reconstruct` writes there::
 
@@ -49,7 +49,7 @@ from photogram.io.workspace import atomic_write_bytes, atomic_write_json, config
 from photogram.progress import progress
 from photogram.scene.reconstruction import Reconstruction
 
-__all__ = ["DenseConfig", "DenseReport", "check_depth_files", "dense_reconstruct", "run_dense"]
+__all__ = ["DenseConfig", "DenseReport", "check_depth_files", "dense_reconstruct", "densify_workspace"]
 
 logger = logging.getLogger(__name__)
 
@@ -393,7 +393,7 @@ def write_pictures(report: DenseReport, reconstruction: Reconstruction, folder: 
     return files
 
 
-def run_dense(workspace: str | os.PathLike, config: DenseConfig | None = None, model_index: int = 0,
+def densify_workspace(workspace: str | os.PathLike, config: DenseConfig | None = None, model_index: int = 0,
               image_dir: str | os.PathLike | None = None, temperature=None) -> DenseReport:
     """The dense stage of a workspace: undistort model ``model_index``, then :func:`dense_reconstruct`
     into ``dense/<model_index>/``; ``reports/dense.json`` and the pictures are written.

@@ -17,7 +17,7 @@ from photogram.thermal.preprocess import PreprocessOptions
 from photogram.thermal.radiometric import RadiometricCalibration, RadiometricImage, read_radiometric
 from photogram.thermal.temperatures import PointTemperatures, point_temperatures, write_thermal_ply
 
-__all__ = ["THERMAL_PLY", "run_thermal"]
+__all__ = ["THERMAL_PLY", "compute_thermal_products"]
 
 logger = logging.getLogger(__name__)
 
@@ -25,7 +25,7 @@ logger = logging.getLogger(__name__)
 THERMAL_PLY = "points3D_thermal.ply"
 
 
-def run_thermal(workspace: Workspace, image_dir: str | os.PathLike, models: list[Reconstruction],
+def compute_thermal_products(workspace: Workspace, image_dir: str | os.PathLike, models: list[Reconstruction],
                 calibration: RadiometricCalibration | None = None, preprocess: PreprocessOptions | None = None,
                 skipped_images: dict[str, str] | None = None, seed: int = 0
                 ) -> tuple[list[PointTemperatures], dict]:
