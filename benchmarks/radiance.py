@@ -115,9 +115,9 @@ def main(argv=None) -> int:
               f"(gap {extra['poses_gap_db']:.2f} dB, target <= 1 dB)")
 
     if args.report:
-        from photogram.commands.radiance import write_report
+        from photogram.radiance.stage import write_radiance_report
 
-        path = write_report(Path(args.report), grid, grid_ev)
+        path = write_radiance_report(Path(args.report), grid, grid_ev)
         print(f"report data: {path}")
     result = {"psnr": grid_ev["psnr"], "ssim": grid_ev["ssim"], "train_seconds": grid_res.train_seconds,
               "mlp_psnr": mlp_ev["psnr"] if mlp_ev else float("nan"),

@@ -33,9 +33,11 @@ def test_yaml_round_trip_of_defaults_and_of_changed_fields(tmp_path) -> None:
     changed = PipelineConfig().override({
         "features.sift.max_image_size": 800, "features.thermal.scope": "sequence", "thermal.linear": (0.04, -273.15),
         "matching.pairs": "sequential:5", "mapping.options.cycle_consistency.rotation_configs": ("CALIBRATED",),
-        "georeferencing.gps_accuracy": (1.0, 1.0, 3.0), "dense.enabled": True, "report": False})
+        "georeferencing.gps_accuracy": (1.0, 1.0, 3.0), "dense.enabled": True, "radiance.train.max_steps": 50,
+        "radiance.eval_frames": "r_0..r_4", "report": False})
     assert changed.features.sift.max_image_size == 800 and changed.features.thermal.scope == "sequence"
     assert changed.mapping.options.cycle_consistency.rotation_configs == (TwoViewConfiguration.CALIBRATED,)
+    assert changed.radiance.train.max_steps == 50 and changed.radiance.train.batch_rays == 4096
     again = load_config(_write(tmp_path / "c.yaml", dump_config(changed)))
     assert again == changed and again != PipelineConfig()
 

@@ -15,6 +15,7 @@ section                   type                                         stage
 ``thermal``               :class:`ThermalConfig`                       thermal (per-point values)
 ``georeferencing``        :class:`GeoreferencingConfig`                GPS priors, georeferencing
 ``dense``                 :class:`DenseStageConfig`                    dense, mesh
+``radiance``              :class:`RadianceConfig`                      radiance field
 ========================  ===========================================  ==========================
 
 plus ``report`` (write ``report.html`` at the end of ``reconstruct``).
@@ -50,6 +51,7 @@ from photogram.features.matching import MatchingOptions
 from photogram.features.sift import SiftOptions
 from photogram.geo import DEFAULT_GPS_ACCURACY
 from photogram.geometry.two_view import TwoViewGeometryOptions
+from photogram.radiance.options import TrainConfig
 from photogram.sfm.incremental import MapperOptions
 from photogram.thermal.preprocess import PreprocessOptions
 
@@ -62,6 +64,7 @@ __all__ = [
     "MappingConfig",
     "MatchConfig",
     "PipelineConfig",
+    "RadianceConfig",
     "ThermalConfig",
     "config_from_dict",
     "config_to_dict",
@@ -216,11 +219,37 @@ class DenseStageConfig:
 
 
 @dataclass(frozen=True)
+class RadianceConfig:
+    """The radiance stage (a radiance field trained on the largest model, ``photogram radiance train``).
+
+    Attributes:
+        enabled: train it at the end of ``reconstruct`` (needs the ``radiance`` extra: torch).
+        model: the sparse model trained on (None: the one with most images).
+        max_size: longest image side for training, pixels.
+        frames, eval_frames: training and held-out frames ("r_0,r_1" or "r_0..r_19"; None: all, none).
+        temperature_dir: per-pixel temperature images (same stems as the images) for a temperature channel.
+        train: the trainer's options (:class:`photogram.radiance.options.TrainConfig`).
+    """
+
+    enabled: bool = False
+    model: int | None = None
+    max_size: int = 400
+    frames: str | None = None
+    eval_frames: str | None = None
+    temperature_dir: str | None = None
+    train: TrainConfig = field(default_factory=TrainConfig)
+
+    def check(self) -> None:
+        if self.max_size < 8:
+            raise ConfigError(f"radiance.max_size must be at least 8, got {self.max_size}")
+
+
+@dataclass(frozen=True)
 class PipelineConfig:
     """Every setting of ``photogram reconstruct``, one frozen object (see the module docstring).
 
     Attributes:
-        features, matching, mapping, thermal, georeferencing, dense: the stage sections.
+        features, matching, mapping, thermal, georeferencing, dense, radiance: the stage sections.
         report: write ``report.html`` at the end of ``reconstruct``.
     """
 
@@ -230,6 +259,7 @@ class PipelineConfig:
     thermal: ThermalConfig = field(default_factory=ThermalConfig)
     georeferencing: GeoreferencingConfig = field(default_factory=GeoreferencingConfig)
     dense: DenseStageConfig = field(default_factory=DenseStageConfig)
+    radiance: RadianceConfig = field(default_factory=RadianceConfig)
     report: bool = True
 
     def check(self) -> None:

@@ -805,6 +805,34 @@ def run_dense(workspace: Workspace, config: PipelineConfig | None = None, *,
 
 
 @dataclass
+class RadianceStageReport(StageReport):
+    """:func:`run_radiance`'s report: the training run (:class:`photogram.radiance.stage.RadianceRun`) and
+    the report data written (``reports/radiance.json``)."""
+
+    run: object | None = None
+    report_path: Path | None = None
+
+
+def run_radiance(workspace: Workspace, config: PipelineConfig | None = None, *,
+                 checkpoint: str | Path | None = None, images: str | Path | None = None,
+                 fresh: bool = False) -> RadianceStageReport:
+    """The radiance stage: a radiance field trained on model ``config.radiance.model`` (default the largest)
+    with ``config.radiance`` (:func:`photogram.radiance.stage.train_radiance`), checkpointed to
+    ``radiance/checkpoint.pt`` (resumed from when it exists, unless ``fresh``), with
+    ``reports/radiance.json`` and its render panels. Needs torch (``photogram[radiance]``)."""
+    from photogram.radiance.stage import train_radiance, write_radiance_report
+
+    config = (config if config is not None else PipelineConfig()).radiance
+    start = time.perf_counter()
+    out = Path(checkpoint) if checkpoint is not None else workspace.root / "radiance" / "checkpoint.pt"
+    run = train_radiance(workspace.root, out, config.train, config.max_size, config.frames, config.eval_frames,
+                         config.temperature_dir, config.model, images, fresh)
+    report = write_radiance_report(workspace.reports_dir, run.trainer, run.evaluation)
+    return RadianceStageReport("radiance", run.result.steps - run.start_step, run.start_step, {},
+                               time.perf_counter() - start, run, report)
+
+
+@dataclass
 class ReconstructResult:
     """What :func:`reconstruct` did, stage by stage.
 
@@ -815,6 +843,7 @@ class ReconstructResult:
         route: the intrinsics route ("known", "exif" or "unknown").
         thermal: the thermal stage's document (``reports/thermal.json``) or None when it did not run.
         dense: the dense stage's :class:`photogram.dense.pipeline.DenseReport` or None.
+        radiance: the radiance stage's report, or None when it did not run.
         report_path: the HTML report written, or None; ``report_error`` why none was written.
         seconds: wall time per stage.
     """
@@ -826,6 +855,7 @@ class ReconstructResult:
     route: str
     thermal: dict | None = None
     dense: object | None = None
+    radiance: RadianceStageReport | None = None
     report_path: Path | None = None
     report_error: str | None = None
     seconds: dict[str, float] = field(default_factory=dict)
@@ -837,11 +867,11 @@ def reconstruct(images: str | Path, workspace: Workspace, config: PipelineConfig
 
     The order is decided here: features → matching → mapping (the intrinsics route of
     ``config.mapping.intrinsics``; georeferencing when the images carry GPS) → thermal (when
-    ``config.features.thermal`` is set) → dense (when ``config.dense.enabled``) → report (when
-    ``config.report``). Each stage is ``run_<stage>(workspace, config)`` and returns a
-    :class:`StageReport`. The resolved config is saved first as ``WORKSPACE/config.yaml``. Every stage
-    skips the work it already did with the same config, so a re-run resumes and a second run with the
-    same config does no work.
+    ``config.features.thermal`` is set) → dense (when ``config.dense.enabled``) → radiance (when
+    ``config.radiance.enabled``) → report (when ``config.report``). Each stage is
+    ``run_<stage>(workspace, config)`` and returns a :class:`StageReport`. The resolved config is saved
+    first as ``WORKSPACE/config.yaml``. Every stage skips the work it already did with the same config,
+    so a re-run resumes and a second run with the same config does no work.
 
     Args:
         images: folder of images.
@@ -867,6 +897,9 @@ def reconstruct(images: str | Path, workspace: Workspace, config: PipelineConfig
     if config.dense.enabled and models:  # depth maps, fused points, mesh of one model
         dense = run_dense(workspace, config, images=images)
         result.dense, seconds["dense"] = dense.dense, dense.seconds
+    if config.radiance.enabled and models:  # a radiance field of the largest model
+        result.radiance = run_radiance(workspace, config, images=images)
+        seconds["radiance"] = result.radiance.seconds
     if config.report:
         from photogram.report import write_report
 

@@ -87,12 +87,8 @@ def register(commands) -> None:
     r.set_defaults(func=_cmd_render)
 
 
-def _is_workspace(path: Path) -> bool:
-    return path.is_dir() and (path / "database.db").is_file()
-
-
 def _train_config(args):
-    from photogram.radiance.train import TrainConfig
+    from photogram.radiance.options import TrainConfig
 
     try:
         coarse, fine = (int(v) for v in args.resolution.split(","))
@@ -106,122 +102,43 @@ def _train_config(args):
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    import time
-
+    from photogram.io.workspace import Workspace, is_workspace
     from photogram.progress import set_progress
-    from photogram.radiance.dataset import load_views, parse_names
-    from photogram.radiance.train import Trainer
+    from photogram.radiance.stage import train_radiance
 
     if args.quiet:
         set_progress(False)
     source = Path(args.source)
-    workspace = _is_workspace(source)
-    if source.is_dir() and not workspace:
-        raise FileNotFoundError(f"{source}: not a photogram workspace (no database.db) and not a transforms.json")
-    out = Path(args.output) if args.output else (source / "radiance" / "checkpoint.pt" if workspace
-                                                 else source.parent / "radiance.pt")
-    kw = {"model": args.model_index, "image_dir": args.images} if workspace else {}
-    t0 = time.perf_counter()
-    train_names = parse_names(args.frames)
-    eval_names = parse_names(args.eval_frames)
-    views = load_views(source, train_names, args.max_size, temperature_dir=args.temperature, **kw)
-    if eval_names:
-        overlap = set(eval_names) & set(views.names())
-        if overlap and train_names is None:  # "all" frames for training means all but the held-out ones
-            views = views.subset([n for n in views.names() if n not in overlap])
-        eval_views = load_views(source, eval_names, args.max_size, temperature_dir=args.temperature, **kw)
-        eval_views.box = views.box
+    settings = {"max_size": args.max_size, "frames": args.frames, "eval_frames": args.eval_frames,
+                "temperature_dir": args.temperature, "model": args.model_index}
+    if is_workspace(source):  # the radiance stage of the workspace (its config section from these options)
+        from photogram.config import PipelineConfig, RadianceConfig
+        from photogram.pipeline import run_radiance
+
+        config = PipelineConfig(radiance=RadianceConfig(train=_train_config(args), **settings))
+        with Workspace(source) as ws:
+            stage = run_radiance(ws, config, checkpoint=args.output, images=args.images, fresh=args.fresh)
+        run, report = stage.run, stage.report_path
     else:
-        eval_views = None
+        out = Path(args.output) if args.output else source.parent / "radiance.pt"
+        run = train_radiance(source, out, _train_config(args), image_dir=args.images, fresh=args.fresh, **settings)
+        report = None
+    trainer, result, evaluation = run.trainer, run.result, run.evaluation
+    views, eval_views = trainer.views, trainer.eval_views
     print(f"photogram radiance train: {len(views.views)} views of {views.source} at "
           f"{views.views[0].camera.width}x{views.views[0].camera.height}, box from {views.box_from}"
-          + (f", {len(eval_views.views)} held out" if eval_views else "") + f" ({time.perf_counter() - t0:.1f} s)")
-    config = _train_config(args)
-    if out.is_file() and not args.fresh:
-        trainer = Trainer.resume(out, views, eval_views, config)
-        print(f"  resuming {out}: step {trainer.step}, {trainer.train_seconds:.1f} s trained")
-    else:
-        trainer = Trainer(views, config, eval_views)
-    trainer.meta["max_size"] = args.max_size
-    result = trainer.run(out)
+          + (f", {len(eval_views.views)} held out" if eval_views else "") + f" ({run.load_seconds:.1f} s)")
+    if run.resumed:
+        print(f"  resuming {run.checkpoint}: step {run.start_step}, {run.start_seconds:.1f} s trained")
     print(f"  {result.steps} steps, {result.train_seconds:.1f} s training, last batch PSNR {result.train_psnr:.2f} dB"
-          f" -> {out}")
-    evaluation = trainer.evaluate() if eval_views is not None else None
+          f" -> {run.checkpoint}")
     if evaluation is not None:
         print(f"  held-out views: PSNR {evaluation['psnr']:.2f} dB, SSIM {evaluation['ssim']:.4f}")
         for name, m in evaluation["per_view"].items():
             print(f"    {name}: PSNR {m['psnr']:.2f} dB, SSIM {m['ssim']:.4f}")
-    if workspace:
-        report = write_report(source / "reports", trainer, evaluation)
+    if report is not None:
         print(f"  report data: {report}")
     return 0
-
-
-def write_report(folder: Path, trainer, evaluation: dict | None, name: str = "radiance") -> Path:
-    """``folder/<name>.json`` (figures and the PSNR curve) and ``folder/<name>_*.png`` (render | image |
-    depth of up to 3 held-out views, or of training views without held-out ones)."""
-    import numpy as np
-
-    from photogram.io.atomic import atomic_write_json
-    from photogram.radiance.train import background_color, evaluate_views
-
-    folder.mkdir(parents=True, exist_ok=True)
-    if evaluation is None:
-        subset = trainer.views.subset(trainer.views.names()[:2])
-        evaluation = evaluate_views(trainer.field, trainer.occupancy, subset,
-                                    background_color(trainer.config.render_background), trainer.delta,
-                                    trainer.extra_stats)
-        which = "training views (no held-out views given)"
-    else:
-        which = "held-out views"
-    doc = {"title": "Radiance field", "model": trainer.config.model, "views": len(trainer.views.views),
-           "evaluated on": which, "psnr": round(evaluation["psnr"], 3), "ssim": round(evaluation["ssim"], 4),
-           "train_seconds": round(trainer.train_seconds, 1), "steps": trainer.step,
-           "scene box from": trainer.views.box_from}
-    if trainer.curve:
-        doc["curve"] = {"x": [c[0] for c in trainer.curve], "psnr": [round(c[1], 3) for c in trainer.curve],
-                        "xlabel": "training time (s)", "ylabel": "PSNR (dB)"}
-    bg = background_color(trainer.config.render_background).numpy()
-    by_name = {v.name: v for v in trainer.views.views}
-    if trainer.eval_views is not None:
-        by_name.update({v.name: v for v in trainer.eval_views.views})
-    for view_name, r in list(evaluation["renders"].items())[:3]:
-        ref = by_name[view_name].rgb(bg)
-        depth = _depth_image(r.depth, r.opacity)
-        panel = np.concatenate([r.rgb, ref, np.repeat(depth[..., None], 3, axis=2)], axis=1)
-        _write_png(folder / f"{name}_{Path(view_name).stem}.png", panel)
-    atomic_write_json(folder / f"{name}.json", doc)
-    return folder / f"{name}.json"
-
-
-def _depth_image(depth, opacity=None):
-    """Depth (H, W) -> [0, 1] grey, near bright; black where empty (or less than half opaque)."""
-    import numpy as np
-
-    valid = depth > 0
-    if opacity is not None:
-        valid &= opacity >= 0.5
-    if not valid.any():
-        return np.zeros_like(depth)
-    lo, hi = np.percentile(depth[valid], [1, 99])
-    out = 1.0 - np.clip((depth - lo) / max(hi - lo, 1e-9), 0, 1) * 0.8
-    return np.where(valid, out, 0.0)
-
-
-def _write_png(path: Path, rgb, sixteen_bit: bool = False) -> None:
-    import cv2
-    import numpy as np
-
-    from photogram.io.atomic import atomic_write_bytes
-
-    img = np.asarray(rgb)
-    if img.ndim == 3:
-        img = img[..., ::-1]
-    img = (np.clip(img, 0, 1) * (65535 if sixteen_bit else 255) + 0.5).astype(np.uint16 if sixteen_bit else np.uint8)
-    ok, data = cv2.imencode(".png", img)
-    if not ok:
-        raise ValueError(f"{path}: PNG encoding failed")
-    atomic_write_bytes(path, data.tobytes())
 
 
 def _cmd_render(args: argparse.Namespace) -> int:
@@ -234,6 +151,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
     from photogram.radiance.metrics import psnr, ssim
     from photogram.radiance.rays import SceneBox, orbit_poses
     from photogram.radiance.sampling import OccupancyGrid
+    from photogram.radiance.stage import depth_image, write_rgb_png
     from photogram.radiance.train import background_color, load_checkpoint, render_view
 
     torch.set_num_threads(max(1, args.threads))
@@ -255,9 +173,9 @@ def _cmd_render(args: argparse.Namespace) -> int:
     stats = state.get("extra_stats")
     for v in views.views:
         r = render_view(field, occupancy, v, box, background, state["delta"], stats)
-        _write_png(out / (Path(v.name).stem + ".png"), r.rgb)
+        write_rgb_png(out / (Path(v.name).stem + ".png"), r.rgb)
         if not args.no_depth:
-            _write_png(out / f"{Path(v.name).stem}_depth.png", _depth_image(r.depth, r.opacity))
+            write_rgb_png(out / f"{Path(v.name).stem}_depth.png", depth_image(r.depth, r.opacity))
             np.save(out / f"{Path(v.name).stem}_depth.npy", r.depth.astype(np.float32))
         if r.extra is not None:
             np.save(out / f"{Path(v.name).stem}_temperature.npy", r.extra[..., 0].astype(np.float32))
@@ -278,7 +196,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
             r = render_view(field, occupancy, View(f"orbit_{i:03d}", ref_view.camera, pose,
                                                    np.zeros((1, 1, 3), np.float32)),
                             box, background, state["delta"], stats)
-            _write_png(out / f"orbit_{i:03d}.png", r.rgb)
+            write_rgb_png(out / f"orbit_{i:03d}.png", r.rgb)
             frames.append((np.clip(r.rgb, 0, 1) * 255 + 0.5).astype(np.uint8))
         video = out / f"orbit.{args.video}"
         _write_video(video, frames)
