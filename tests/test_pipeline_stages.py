@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+
 import cv2
 import numpy as np
 import pytest
@@ -33,27 +35,29 @@ def _features(root) -> dict[str, np.ndarray]:
         return {r.name: db.read_keypoints(i) for i, r in db.images().items()}
 
 
-def test_parallel_extraction_equals_serial_and_skips_unreadable(image_dir, tmp_path) -> None:
+def test_parallel_extraction_equals_serial_and_skips_unreadable(image_dir, tmp_path, caplog) -> None:
     sift = SiftOptions(max_num_features=500)
     for workers, name in ((1, "serial"), (2, "parallel")):
-        with Workspace(tmp_path / name) as ws, pytest.warns(UserWarning, match=r"broken\.jpg"):
+        caplog.clear()
+        with Workspace(tmp_path / name) as ws, caplog.at_level(logging.WARNING):
             report = run_features(ws, PipelineConfig(features=FeatureConfig(sift=sift, num_workers=workers)), image_dir)
         assert report.processed == 4 and set(report.failed) == {"broken.jpg"}
+        assert "skipping" in caplog.text and "broken.jpg" in caplog.text
     serial, parallel = _features(tmp_path / "serial"), _features(tmp_path / "parallel")
     assert sorted(serial) == sorted(parallel) == [f"v{k}.png" for k in range(4)]
     for name in serial:
         np.testing.assert_array_equal(serial[name], parallel[name])
 
 
-def test_rerun_resumes_and_a_changed_config_recomputes(image_dir, tmp_path) -> None:
+def test_rerun_resumes_and_a_changed_config_recomputes(image_dir, tmp_path, caplog) -> None:
     config = FeatureConfig(sift=SiftOptions(max_num_features=300), num_workers=1)
     with Workspace(tmp_path / "ws") as ws:
-        with pytest.warns(UserWarning):
+        with caplog.at_level(logging.WARNING):  # broken.jpg is named again
             run_features(ws, PipelineConfig(features=config), image_dir)
         run_matching(ws, PipelineConfig(matching=MatchConfig(num_workers=1)))
         assert len(ws.db.all_two_view_geometries()) == 6
         # same config (the worker count is not part of it): nothing is redone
-        with pytest.warns(UserWarning):
+        with caplog.at_level(logging.WARNING):  # broken.jpg is named again
             again = run_features(ws, PipelineConfig(features=FeatureConfig(sift=config.sift, num_workers=2)), image_dir)
         assert again.processed == 0 and again.skipped == 4
         assert run_matching(ws, PipelineConfig(matching=MatchConfig(num_workers=2))).skipped == 6
@@ -61,10 +65,11 @@ def test_rerun_resumes_and_a_changed_config_recomputes(image_dir, tmp_path) -> N
         redone = run_matching(ws, PipelineConfig(matching=MatchConfig(num_workers=1, guided=True)))
         assert redone.processed == 6 and redone.skipped == 0
         # another feature config: features recomputed, the matches of the old features dropped
-        with pytest.warns(UserWarning):
+        with caplog.at_level(logging.WARNING):  # broken.jpg is named again
             changed = run_features(ws, PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_num_features=150),
                                                                                  num_workers=1)), image_dir)
         assert changed.processed == 4
         assert len(ws.db.all_two_view_geometries()) == 0
         assert ws.stage_record("matching") is None and ws.stage_record("mapping") is None
         assert max(len(k) for k in _features(tmp_path / "ws").values()) <= 150
+    assert "broken.jpg" in caplog.text  # named at every run

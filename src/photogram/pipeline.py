@@ -12,7 +12,6 @@ import itertools
 import logging
 import shutil
 import time
-import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -305,7 +304,7 @@ def run_features(workspace: Workspace, config: PipelineConfig | None = None, ima
     for path in paths:
         if path in copies:
             why = f"a byte-identical copy of {copies[path].name} (a duplicate adds no view)"
-            warnings.warn(f"skipping {path}: {why}", UserWarning, stacklevel=2)
+            logger.warning(f"skipping {path}: {why}")
             report.failed[path.name] = why
             continue
         try:
@@ -318,7 +317,7 @@ def run_features(workspace: Workspace, config: PipelineConfig | None = None, ima
 
     def store(name, keypoints, descriptors, size, camera, prior, error) -> None:
         if error is not None:
-            warnings.warn(f"skipping {Path(image_dir) / name}: {error}", UserWarning, stacklevel=3)
+            logger.warning(f"skipping {Path(image_dir) / name}: {error}")
             report.failed[name] = error
             return
         with db.transaction():
@@ -329,9 +328,8 @@ def run_features(workspace: Workspace, config: PipelineConfig | None = None, ima
                 if camera_id is None:
                     if config.single_camera and shared:
                         other = next(iter(shared))
-                        warnings.warn(f"{Path(image_dir) / name} is {size[0]}x{size[1]}, unlike the {other[0]}x"
-                                      f"{other[1]} of the other images: it gets a camera of its own", UserWarning,
-                                      stacklevel=3)
+                        logger.warning(f"{Path(image_dir) / name} is {size[0]}x{size[1]}, unlike the {other[0]}x"
+                                       f"{other[1]} of the other images: it gets a camera of its own")
                     camera_id = db.add_camera(camera, prior_focal_length=prior)
                     shared.setdefault(size, camera_id)
                 image_id = db.add_image(name, camera_id)

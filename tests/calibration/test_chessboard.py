@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import warnings
+import logging
 
 import cv2
 import numpy as np
@@ -76,16 +76,15 @@ def test_no_board_gives_none_and_bad_images_raise() -> None:
         detect_board(np.zeros((4, 4, 4, 4)), board)
 
 
-def test_detect_boards_skips_images_without_a_board_with_a_warning(rendered_views, tmp_path) -> None:
+def test_detect_boards_skips_images_without_a_board_with_a_warning(rendered_views, tmp_path, caplog) -> None:
     for k in range(3):
         cv2.imwrite(str(tmp_path / f"view{k}.png"), rendered_views.images[k])
     cv2.imwrite(str(tmp_path / "wall.png"), np.full((480, 640), 128, np.uint8))
     cv2.imwrite(str(tmp_path / "small.png"), cv2.resize(rendered_views.images[3], (320, 240)))
     (tmp_path / "broken.png").write_bytes(b"not a png")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+    with caplog.at_level(logging.WARNING, logger="photogram.calibration"):
         detections, skipped = detect_boards(tmp_path, rendered_views.board)
-    messages = [str(w.message) for w in caught if issubclass(w.category, UserWarning)]
+    messages = [r.getMessage() for r in caplog.records if r.levelno == logging.WARNING]
     assert len(messages) == 3 and any("wall.png: no complete chessboard" in m for m in messages)
     assert [d.name for d in detections] == ["view0.png", "view1.png", "view2.png"]
     assert set(skipped) == {"wall.png", "small.png", "broken.png"}

@@ -3,6 +3,7 @@ with a warning that names the file, never used, and never reported as numpy's ``
 
 from __future__ import annotations
 
+import logging
 import re
 import shutil
 import warnings
@@ -87,7 +88,7 @@ CASES = [
                          ids=[f"{k}-{c.__name__.strip('_') if c.__name__ != '<lambda>' else 'deleted'}"
                               for k, c, _ in CASES])
 def test_corrupt_cached_map_is_recomputed_with_a_warning_naming_it(small_dense, tmp_path, kind, corrupt,
-                                                                   problem) -> None:
+                                                                   problem, caplog) -> None:
     scene, base, first = small_dense
     dense = tmp_path / "dense"
     shutil.copytree(base, dense)
@@ -95,9 +96,9 @@ def test_corrupt_cached_map_is_recomputed_with_a_warning_naming_it(small_dense, 
     original = {k: np.load(dense / "depth_maps" / f"{VICTIM}.{k}.npy") for k in ("depth", "normal", "conf")}
     corrupt(path)
     assert check_depth_files(dense / "depth_maps" / VICTIM, WIDTH, HEIGHT) is not None
-    with pytest.warns(UserWarning, match=re.escape(str(path))) as caught:
+    with caplog.at_level(logging.WARNING):
         report = dense_reconstruct(scene.reconstruction, scene.image_dir, dense, CONFIG)
-    message = next(str(w.message) for w in caught if str(path) in str(w.message))
+    message = next(r.getMessage() for r in caplog.records if str(path) in r.getMessage())
     assert problem in message and f"recomputing the depth map of {VICTIM}" in message
     assert message.startswith(f"dense: {path}: ")  # the file first, then the problem
     assert report.depth_maps[VICTIM] == "computed" and VICTIM in report.recomputed
@@ -109,12 +110,13 @@ def test_corrupt_cached_map_is_recomputed_with_a_warning_naming_it(small_dense, 
     assert report.num_points == first.num_points
 
 
-def test_sound_cache_is_reused_without_a_warning(small_dense, tmp_path) -> None:
+def test_sound_cache_is_reused_without_a_warning(small_dense, tmp_path, caplog) -> None:
     scene, base, first = small_dense
     shutil.copytree(base, tmp_path / "dense")
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), caplog.at_level(logging.WARNING):
         warnings.simplefilter("error")
         report = dense_reconstruct(scene.reconstruction, scene.image_dir, tmp_path / "dense", CONFIG)
+    assert not [r for r in caplog.records if r.levelno >= logging.WARNING], caplog.text
     assert set(report.depth_maps.values()) == {"reused"} and not report.recomputed
     assert report.num_points == first.num_points
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import subprocess
 import sys
 import warnings
@@ -42,7 +43,7 @@ def test_dense_reconstruct_reaches_the_true_surface(dense_scene, tmp_path) -> No
     assert again.num_points == report.num_points
 
 
-def test_image_without_neighbours_gets_a_warning_and_no_depth_map(dense_scene, tmp_path) -> None:
+def test_image_without_neighbours_gets_a_warning_and_no_depth_map(dense_scene, tmp_path, caplog) -> None:
     from photogram.dense.fusion import FusionOptions
 
     rec = dense_scene.reconstruction
@@ -54,9 +55,10 @@ def test_image_without_neighbours_gets_a_warning_and_no_depth_map(dense_scene, t
             sub.points3d[pid] = type(p)(p.xyz, p.color, p.error, p.image_ids[sel], p.point2d_idxs[sel])
     # far away, looking elsewhere, sharing no sparse point
     sub.add_image(Image(42, "lonely.png", 1, Rigid3(np.eye(3), np.array([30.0, 0.0, 0.0])), np.zeros((0, 2))))
-    with pytest.warns(UserWarning, match="lonely.png gets no depth map"):
+    with caplog.at_level(logging.WARNING):
         report = dense_reconstruct(sub, dense_scene.image_dir, tmp_path / "d",
                                    DenseConfig(num_workers=1, make_mesh=False, fusion=FusionOptions(min_consistent=1)))
+    assert "lonely.png gets no depth map" in caplog.text
     assert list(report.skipped) == ["lonely.png"]
     assert sorted(report.depth_maps) == ["view_00.png", "view_01.png", "view_02.png"]
     assert not list((tmp_path / "d" / "depth_maps").glob("lonely*"))

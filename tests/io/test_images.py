@@ -3,6 +3,7 @@ downscaling, and video frame sampling (on a video written here)."""
 
 from __future__ import annotations
 
+import logging
 import math
 import warnings
 from dataclasses import replace
@@ -256,20 +257,22 @@ def test_list_images_errors(tmp_path):
         list_images(empty / "readme.txt")
 
 
-def test_list_images_validate_skips_bad_files_with_warning(tmp_path):
+def test_list_images_validate_skips_bad_files_with_warning(tmp_path, caplog):
     root = _make_folder(tmp_path)
     (root / "broken.jpg").write_bytes(b"")
     (root / "fake.png").write_text("not an image")
-    with pytest.warns(UserWarning) as record:
+    with caplog.at_level(logging.WARNING):
         paths = list_images(root, validate=True)
     assert [p.name for p in paths] == ["a.JPG", "b.PNG", "c.tiff", "z.jpeg"]
-    messages = " ".join(str(w.message) for w in record)
+    messages = caplog.text
     assert "broken.jpg" in messages and "empty file" in messages and "fake.png" in messages
     only_bad = tmp_path / "bad"
     only_bad.mkdir()
     (only_bad / "x.jpg").write_bytes(b"")
-    with pytest.warns(UserWarning), pytest.raises(ValueError, match="no readable image"):
+    caplog.clear()
+    with caplog.at_level(logging.WARNING), pytest.raises(ValueError, match="no readable image"):
         list_images(only_bad, validate=True)
+    assert "x.jpg" in caplog.text
 
 
 # ----------------------------------------------------------------------------------------- EXIF

@@ -3,6 +3,7 @@ and 13 right 640x480 views of a 9x6 board; the OpenCV reference calibrations are
 
 from __future__ import annotations
 
+import logging
 import shutil
 
 import cv2
@@ -112,7 +113,7 @@ def test_cli_on_the_samples(data, tmp_path, capsys) -> None:
                                read_camera_file(tmp_path / "stereo_left.txt").params, rtol=1e-9)
 
 
-def test_boardless_images_are_skipped(data, tmp_path) -> None:
+def test_boardless_images_are_skipped(data, tmp_path, caplog) -> None:
     folder = tmp_path / "mixed"
     folder.mkdir()
     for k in ("01", "03", "05", "07", "09"):
@@ -121,8 +122,9 @@ def test_boardless_images_are_skipped(data, tmp_path) -> None:
     scene = cv2.imread(str(unity)) if unity.is_file() else np.full((600, 800, 3), 100, np.uint8)
     cv2.imwrite(str(folder / "hall.jpg"), scene[:480, :640])
     cv2.imwrite(str(folder / "blank.jpg"), np.full((480, 640), 200, np.uint8))
-    with pytest.warns(UserWarning, match="no complete chessboard"):
+    with caplog.at_level(logging.WARNING):
         detections, skipped = detect_boards(folder, BOARD)
+    assert "no complete chessboard" in caplog.text
     assert set(skipped) == {"hall.jpg", "blank.jpg"} and len(detections) == 5
     result = calibrate_camera(detections, BOARD, CalibrationOptions(fix_aspect_ratio=True), skipped)
     assert result.rms < 0.3 and result.skipped == skipped

@@ -7,10 +7,10 @@ tests/sfm/test_planar_rendered.py; pure rotation by the PANORAMIC checks below.
 
 from __future__ import annotations
 
+import logging
 import os
 import shutil
 import sqlite3
-import warnings
 
 import cv2
 import numpy as np
@@ -84,12 +84,11 @@ def messy_folder(tmp_path_factory):
     return folder
 
 
-def test_messy_folder_reconstructs_and_names_every_problem(messy_folder, tmp_path) -> None:
+def test_messy_folder_reconstructs_and_names_every_problem(messy_folder, tmp_path, caplog) -> None:
     (tmp_path / "camera.txt").write_text(CAMERA_LINE)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+    with caplog.at_level(logging.WARNING):
         report, models, reasons = _reconstruct(messy_folder, tmp_path / "ws", str(tmp_path / "camera.txt"))
-    said = "\n".join(str(w.message) for w in caught)
+    said = caplog.text
     assert "zero.jpg" in said and "empty file (0 bytes)" in said
     assert "truncated.jpg" in said and "truncated JPEG" in said
     assert "notes.jpg" in said
@@ -107,14 +106,15 @@ def test_messy_folder_reconstructs_and_names_every_problem(messy_folder, tmp_pat
     assert "c 視点.png" in {im.name for im in read_model(tmp_path / "ws" / "sparse" / "0").images.values()}
 
 
-def test_other_image_size_gets_its_own_camera(tmp_path) -> None:
+def test_other_image_size_gets_its_own_camera(tmp_path, caplog) -> None:
     folder = tmp_path / "images"
     folder.mkdir()
     _arc_views(_room(5), folder, ["a.png", "b.png", "c.png", "d.png"])
     big = Camera("PINHOLE", 640, 480, [520.0, 520.0, 320.0, 240.0])
     _arc_views(_room(5), folder, ["z-big.png"], angles=[0.1], camera=big)
-    with pytest.warns(UserWarning, match=r"z-big.png is 640x480, unlike the 480x360 of the other images"):
+    with caplog.at_level(logging.WARNING):
         _, models, _ = _reconstruct(folder, tmp_path / "ws")
+    assert "z-big.png is 640x480, unlike the 480x360 of the other images" in caplog.text
     with ColmapDatabase(tmp_path / "ws" / "database.db", readonly=True) as db:
         sizes = sorted((c.width, c.height) for c in db.cameras().values())
     assert sizes == [(480, 360), (640, 480)]

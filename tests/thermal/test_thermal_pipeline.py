@@ -4,7 +4,7 @@ detection preprocessing that never reaches the measured values."""
 from __future__ import annotations
 
 import hashlib
-import warnings
+import logging
 
 import cv2
 import numpy as np
@@ -27,19 +27,18 @@ def _config(method: str = "clahe") -> PipelineConfig:
     return PipelineConfig(features=FeatureConfig(thermal=PreprocessOptions(method), num_workers=1))
 
 
-def test_nearly_uniform_image_is_warned_about_by_name_and_left_out(tmp_path):
+def test_nearly_uniform_image_is_warned_about_by_name_and_left_out(tmp_path, caplog):
     images = tmp_path / "images"
     images.mkdir()
     for k in range(3):
         cv2.imwrite(str(images / f"frame{k}.tiff"), _textured(k))
     rng = np.random.default_rng(9)
     cv2.imwrite(str(images / "lens_cap.tiff"), (4000 + rng.normal(0, 3, (120, 160))).astype(np.uint16))
-    with Workspace(tmp_path / "ws") as ws, warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+    with Workspace(tmp_path / "ws") as ws, caplog.at_level(logging.WARNING):
         report = run_features(ws, _config(), images)
         names = {r.name for r in ws.db.images().values()}
     assert "lens_cap.tiff" in report.failed and "nearly uniform" in report.failed["lens_cap.tiff"]
-    assert any("lens_cap.tiff" in str(w.message) and "nearly uniform" in str(w.message) for w in caught)
+    assert any("lens_cap.tiff" in r.getMessage() and "nearly uniform" in r.getMessage() for r in caplog.records)
     assert names == {"frame0.tiff", "frame1.tiff", "frame2.tiff"}  # never registered: not in the model's input
     assert report.processed == 3
 

@@ -22,9 +22,9 @@ Zhang, "A flexible new technique for camera calibration", PAMI 2000.
 
 from __future__ import annotations
 
+import logging
 import os
 import re
-import warnings
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -44,6 +44,8 @@ __all__ = [
     "expand_image_inputs",
     "subpixel_window",
 ]
+
+logger = logging.getLogger(__name__)
 
 #: Supported target kinds: chessboard (inner corners), symmetric and asymmetric circle grids.
 BOARD_KINDS = ("chessboard", "circles", "acircles")
@@ -264,13 +266,12 @@ def detect_boards(inputs: Sequence[str | os.PathLike] | str | os.PathLike, board
             image = read_image(path)
         except (ImageReadError, OSError) as err:
             skipped[name] = f"unreadable: {err}"
-            warnings.warn(f"calibration: skipping {path}: unreadable ({err})", UserWarning, stacklevel=2)
+            logger.warning(f"calibration: skipping {path}: unreadable ({err})")
             continue
         found = detect_board(image, board, name=name, refine=refine)
         if found is None:
             skipped[name] = f"no complete {board.describe()} found"
-            warnings.warn(f"calibration: skipping {path}: no complete {board.describe()} found", UserWarning,
-                          stacklevel=2)
+            logger.warning(f"calibration: skipping {path}: no complete {board.describe()} found")
             continue
         found.path = path
         detections.append(found)
@@ -280,6 +281,6 @@ def detect_boards(inputs: Sequence[str | os.PathLike] | str | os.PathLike, board
         for det in [d for d in detections if d.image_size != size]:
             skipped[det.name] = (f"image size {det.image_size[0]}x{det.image_size[1]} differs from the "
                                  f"{size[0]}x{size[1]} of the other views")
-            warnings.warn(f"calibration: skipping {det.path}: {skipped[det.name]}", UserWarning, stacklevel=2)
+            logger.warning(f"calibration: skipping {det.path}: {skipped[det.name]}")
         detections = [d for d in detections if d.image_size == size]
     return detections, skipped

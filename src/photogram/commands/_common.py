@@ -256,8 +256,9 @@ def pair_spec(text: str) -> str:
 
 
 def setup_logging(args: argparse.Namespace, workspace: str | None = None) -> None:
-    """Terminal log (INFO, DEBUG with --verbose, none with --quiet) and, for a workspace, every message at
-    DEBUG level appended to ``WORKSPACE/logs/photogram.log``."""
+    """Terminal log (INFO, DEBUG with --verbose, warnings only with --quiet) and, for a workspace, every
+    message at DEBUG level appended to ``WORKSPACE/logs/photogram.log``. Skipped items (an unreadable
+    image, a recomputed cache file) are logger warnings, so the terminal shows them in every mode."""
     import logging
     import sys
 
@@ -268,14 +269,14 @@ def setup_logging(args: argparse.Namespace, workspace: str | None = None) -> Non
     for old in [h for h in root.handlers if h.name in ("photogram-console", "photogram-file")]:
         root.removeHandler(old)  # main() may run several times in one process (tests)
         old.close()
-    if getattr(args, "quiet", False):
+    quiet = getattr(args, "quiet", False)
+    if quiet:
         set_progress(False)
-    else:
-        console = logging.StreamHandler()
-        console.name = "photogram-console"
-        console.setLevel(logging.DEBUG if getattr(args, "verbose", False) else logging.INFO)
-        console.setFormatter(logging.Formatter("%(message)s"))
-        root.addHandler(console)
+    console = logging.StreamHandler()  # --quiet still shows warnings (an image skipped, a file recomputed)
+    console.name = "photogram-console"
+    console.setLevel(logging.WARNING if quiet else logging.DEBUG if getattr(args, "verbose", False) else logging.INFO)
+    console.setFormatter(logging.Formatter("%(message)s"))
+    root.addHandler(console)
     if workspace is not None:
         logs = Path(workspace) / "logs"
         try:

@@ -28,7 +28,7 @@ def register(commands) -> None:
     p.add_argument("--workers", type=nonnegative_int, default=None,
                    help="depth-map processes (default 0: one per core)")
     add_dense_options(p)
-    p.add_argument("--quiet", action="store_true", help="no progress bars or log")
+    p.add_argument("--quiet", action="store_true", help="no progress bars, only warnings in the log")
     p.add_argument("--verbose", action="store_true", help="debug log")
     p.set_defaults(func=_cmd_dense)
 

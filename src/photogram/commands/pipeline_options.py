@@ -130,7 +130,7 @@ def add_thermal_options(p: argparse.ArgumentParser) -> None:
 def add_verbosity_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=nonnegative_int, default=None,
                    help="RANSAC seed (default {=matching.seed}): the same seed and input give byte-identical models")
-    p.add_argument("--quiet", action="store_true", help="no progress bars or log")
+    p.add_argument("--quiet", action="store_true", help="no progress bars, only warnings in the log")
     p.add_argument("--verbose", action="store_true", help="debug log (every image and pair)")
 
 

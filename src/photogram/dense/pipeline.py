@@ -29,7 +29,6 @@ import logging
 import multiprocessing
 import os
 import time
-import warnings
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -271,7 +270,7 @@ def dense_reconstruct(reconstruction: Reconstruction, image_dir: str | os.PathLi
             why = "too few sparse points to bound its depth range"
         if why:
             report.skipped[im.name] = why
-            warnings.warn(f"dense: {im.name} gets no depth map: {why}", UserWarning, stacklevel=2)
+            logger.warning(f"dense: {im.name} gets no depth map: {why}")
             continue
         cam = cameras[iid]
         sources = [{"name": images[s].name, "image": str(Path(image_dir) / images[s].name),
@@ -289,12 +288,11 @@ def dense_reconstruct(reconstruction: Reconstruction, image_dir: str | os.PathLi
             try:
                 done = json.loads(marker.read_text()).get("hash") == task["hash"]
             except (OSError, ValueError, AttributeError):
-                warnings.warn(f"dense: {marker} is unreadable; recomputing the depth map of {im.name}",
-                              UserWarning, stacklevel=2)
+                logger.warning(f"dense: {marker} is unreadable; recomputing the depth map of {im.name}")
         if done:
             problem = check_depth_files(depth_dir / _safe_name(im.name), cam.width, cam.height)
             if problem:
-                warnings.warn(f"dense: {problem}; recomputing the depth map of {im.name}", UserWarning, stacklevel=2)
+                logger.warning(f"dense: {problem}; recomputing the depth map of {im.name}")
                 report.recomputed[im.name] = problem
                 done = False
         if done:

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import logging
 import math
 import os
 import re
@@ -53,6 +54,8 @@ __all__ = [
     "write_image",
     "write_png",
 ]
+
+logger = logging.getLogger(__name__)
 
 #: File name extensions (lower case) that :func:`list_images` treats as images; all are decoded by
 #: OpenCV's bundled codecs.
@@ -312,7 +315,7 @@ def list_images(folder: PathLike, recursive: bool = False, validate: bool = Fals
             try:
                 image_size(path)
             except (ImageReadError, OSError) as err:
-                warnings.warn(f"skipping {path}: {getattr(err, 'problem', err)}", UserWarning, stacklevel=2)
+                logger.warning(f"skipping {path}: {getattr(err, 'problem', err)}")
                 continue
             kept.append(path)
         found = kept
