@@ -17,4 +17,4 @@ def test_reconstruction_demo(tmp_path) -> None:
     assert evaluation.relative_rotation_error_median_deg < 0.1
     assert rec.mean_reprojection_error() < 0.5
     assert (root / "workspace" / "sparse" / "0" / "points3D.ply").is_file()
-    assert set(seconds) == {"features", "matching", "mapping"}
+    assert set(seconds) == {"metadata", "features", "matching", "mapping"}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -12,7 +13,7 @@ from photogram.camera import Camera
 from photogram.config import FeatureConfig, MatchConfig, PipelineConfig
 from photogram.features.sift import SiftOptions
 from photogram.io.workspace import Workspace
-from photogram.pipeline import run_features, run_matching
+from photogram.pipeline import run_features, run_matching, run_metadata
 from photogram.scene.render import box_room_scene, render
 from photogram.scene.synthetic import look_at
 
@@ -73,3 +74,30 @@ def test_rerun_resumes_and_a_changed_config_recomputes(image_dir, tmp_path, capl
         assert ws.stage_record("matching") is None and ws.stage_record("mapping") is None
         assert max(len(k) for k in _features(tmp_path / "ws").values()) <= 150
     assert "broken.jpg" in caplog.text  # named at every run
+
+
+def test_exif_is_read_once_per_file_by_the_metadata_stage(image_dir, tmp_path, monkeypatch) -> None:
+    import json
+
+    import photogram.io.images
+    import photogram.pipeline
+
+    calls: list[str] = []
+    original = photogram.io.images.read_exif
+
+    def counting(path, *args, **kwargs):
+        calls.append(Path(path).name)
+        return original(path, *args, **kwargs)
+
+    monkeypatch.setattr(photogram.io.images, "read_exif", counting)
+    monkeypatch.setattr(photogram.pipeline, "read_exif", counting)
+    config = PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_num_features=200), num_workers=1))
+    with Workspace(tmp_path / "ws") as ws:
+        run_features(ws, config, image_dir)  # the metadata stage runs first, then the cameras come from its record
+        assert sorted(calls) == sorted(p.name for p in image_dir.iterdir())  # each file once, broken.jpg too
+        calls.clear()
+        assert run_metadata(ws, config).skipped == 5 and calls == []  # unchanged files are not read again
+        run_features(ws, config, image_dir)
+        assert calls == []
+    record = json.loads((tmp_path / "ws" / "metadata.json").read_text())
+    assert set(record) == {p.name for p in image_dir.iterdir()} and record["v0.png"]["exif"] is not None

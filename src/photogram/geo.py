@@ -183,18 +183,27 @@ def gps_from_exif(paths: Sequence[str | Path]) -> dict[str, tuple[float, float, 
     return out
 
 
-def store_gps_priors(db, image_dir: str | Path, accuracy: Sequence[float] = DEFAULT_GPS_ACCURACY) -> int:
+def store_gps_priors(db, source, accuracy: Sequence[float] = DEFAULT_GPS_ACCURACY) -> int:
     """Write the EXIF GPS position of every image of the database that has one as its pose prior
     (WGS84, covariance diag(σ²) in metres² on east, north, up; a fix without altitude gets
     σ_up = :data:`NO_ALTITUDE_SIGMA`). Existing priors are replaced; images without GPS get none.
 
+    Args:
+        db: the workspace database.
+        source: image name -> (latitude°, longitude°, altitude m or NaN), as the metadata stage read
+            them (:meth:`photogram.pipeline.ImageMetadata.gps`), or the image folder (its files' EXIF
+            is read, :func:`gps_from_exif`).
+        accuracy: σ east, north, up in metres.
     Returns:
         The number of images with a GPS prior.
     """
     from photogram.io.colmap_db import PosePrior, PosePriorCoordinateSystem
 
     images = db.images()
-    gps = gps_from_exif([Path(image_dir) / r.name for r in images.values()])
+    if isinstance(source, (str, Path)):
+        gps = gps_from_exif([Path(source) / r.name for r in images.values()])
+    else:
+        gps = {name: fix for name, fix in source.items() if name in {r.name for r in images.values()}}
     sx, sy, sz = (float(s) for s in accuracy)
     with db.transaction():
         for image_id, record in images.items():

@@ -28,6 +28,7 @@ from photogram.geometry.relative_pose import fundamental_from_relative_pose
 from photogram.geometry.two_view import estimate_two_view_geometry, ideal_pixels
 from photogram.io.camera_files import read_camera_file
 from photogram.io.images import (
+    ExifInfo,
     ImageReadError,
     default_focal_px,
     focal_length_px_from_exif,
@@ -77,15 +78,17 @@ class MappingStageReport(StageReport):
     route: str = ""
 
 
-def _camera_for(path: Path, image: np.ndarray, config: FeatureConfig) -> tuple[Camera, bool]:
+def _camera_for(path: Path, image: np.ndarray, config: FeatureConfig,
+                exif: ExifInfo | None = None) -> tuple[Camera, bool]:
     """The camera of one image: from the camera file (fitted to the image size; a K-only file takes
-    it from the image), else seeded from EXIF or COLMAP's default focal length."""
+    it from the image), else seeded from the EXIF focal length (``exif``, the metadata stage's record;
+    read from the file when not given) or COLMAP's default focal length."""
     height, width = image.shape[:2]
     if config.camera_file:
         return read_camera_file(config.camera_file, width, height), True
     focal = None
     try:
-        focal = focal_length_px_from_exif(read_exif(path), width, height)
+        focal = focal_length_px_from_exif(exif if exif is not None else read_exif(path), width, height)
     except (OSError, ValueError):
         focal = None
     prior = focal is not None
@@ -158,8 +161,9 @@ def _feature_worker_init(config: FeatureConfig, single_thread: bool) -> None:
     _FEATURE_WORKER["config"] = config
 
 
-def _extract_image(path: Path):
-    """Read one image and extract its features (runs in a worker process).
+def _extract_image(path: Path, exif: ExifInfo):
+    """Read one image and extract its features (runs in a worker process); ``exif``: its EXIF record
+    from the metadata stage (the file's EXIF is not read again).
 
     Returns:
         (name, keypoints (N, 4) | None, descriptors (N, 128) | None, (width, height), camera,
@@ -188,7 +192,7 @@ def _extract_image(path: Path):
     else:
         features = extract_harris(detect, config.harris) if config.detector == "harris" else extract_sift(
             detect, config.sift)
-    camera, prior = _camera_for(path, image, config)
+    camera, prior = _camera_for(path, image, config, exif)
     return (path.name, features.keypoints, features.descriptors, (image.shape[1], image.shape[0]), camera, prior,
             None)
 
@@ -266,6 +270,93 @@ def reconcile_image_source(workspace: Workspace, image_dir: str | Path, paths: l
     return removed
 
 
+METADATA_FILE = "metadata.json"  # in the workspace: the EXIF record of every image file
+
+
+@dataclass
+class ImageMetadata:
+    """The metadata stage's record: image name -> {"bytes": file size, "exif": the
+    :class:`~photogram.io.images.ExifInfo` fields, or None and "error": why not readable}."""
+
+    records: dict[str, dict] = field(default_factory=dict)
+
+    def exif(self, name: str) -> ExifInfo:
+        fields = (self.records.get(name) or {}).get("exif")
+        return ExifInfo(**fields) if fields else ExifInfo()
+
+    def gps(self) -> dict[str, tuple[float, float, float]]:
+        """Image name -> (latitude°, longitude°, altitude m or NaN) of the images with an EXIF GPS fix."""
+        out = {}
+        for name in self.records:
+            exif = self.exif(name)
+            if exif.has_gps:
+                alt = exif.gps_altitude if exif.gps_altitude is not None else float("nan")
+                out[name] = (float(exif.gps_latitude), float(exif.gps_longitude), float(alt))
+        return out
+
+
+def image_metadata(workspace: Workspace, image_dir: str | Path, paths: list[Path] | None = None,
+                   overwrite: bool = False) -> ImageMetadata:
+    """The EXIF of every image of the folder, each file read once: the workspace's ``metadata.json``
+    keeps the record of every file (by name and size in bytes) and only new or changed files are read
+    (:func:`photogram.io.images.read_exif`, the header only). The workspace must belong to the folder
+    (:func:`reconcile_image_source`; ``overwrite`` replaces another project)."""
+    import json
+
+    paths = list_images(image_dir) if paths is None else paths
+    reconcile_image_source(workspace, image_dir, paths, overwrite)
+    try:
+        known = json.loads((workspace.root / METADATA_FILE).read_text())
+    except (OSError, ValueError):
+        known = {}
+    records, read = {}, 0
+    for path in paths:
+        try:
+            size = path.stat().st_size
+        except OSError:
+            size = -1
+        entry = known.get(path.name) if isinstance(known, dict) else None
+        if isinstance(entry, dict) and entry.get("bytes") == size and size >= 0:
+            records[path.name] = entry
+            continue
+        read += 1
+        try:
+            records[path.name] = {"bytes": size, "exif": asdict(read_exif(path))}
+        except (OSError, ImageReadError) as err:  # the features stage names an unreadable file
+            records[path.name] = {"bytes": size, "exif": None, "error": str(getattr(err, "problem", err))}
+    if read or set(records) != set(known if isinstance(known, dict) else {}):
+        atomic_write_json(workspace.root / METADATA_FILE, records)
+    logger.debug("metadata: %d images, %d read now", len(records), read)
+    return ImageMetadata(records)
+
+
+def run_metadata(workspace: Workspace, config: PipelineConfig | None = None, images: str | Path | None = None, *,
+                 overwrite: bool = False) -> StageReport:
+    """The metadata stage: the EXIF (focal length, GPS, gimbal attitude) of every image, read once into
+    the workspace's ``metadata.json`` (:func:`image_metadata`); the features stage makes the cameras and
+    the GPS pose priors from it. Writes ``reports/metadata.json`` (images, with a focal length, with GPS)."""
+    start = time.perf_counter()
+    image_dir = images if images is not None else _recorded_image_dir(workspace)
+    known = set()
+    try:
+        import json
+
+        known = set(json.loads((workspace.root / METADATA_FILE).read_text()))
+    except (OSError, ValueError):
+        pass
+    metadata = image_metadata(workspace, image_dir, overwrite=overwrite)
+    report = StageReport("metadata", len(set(metadata.records) - known), len(set(metadata.records) & known),
+                         {n: r["error"] for n, r in metadata.records.items() if r.get("error")},
+                         time.perf_counter() - start)
+    exifs = [metadata.exif(n) for n in metadata.records]
+    atomic_write_json(workspace.reports_dir / "metadata.json", {
+        **report.to_json(), "images": len(exifs),
+        "with_focal_length": sum(e.focal_length_mm is not None or e.focal_length_35mm is not None for e in exifs),
+        "with_gps": sum(e.has_gps for e in exifs),
+        "cameras": sorted({f"{e.make or '?'} {e.model or '?'}" for e in exifs if e.make or e.model})})
+    return report
+
+
 def run_features(workspace: Workspace, config: PipelineConfig | None = None, images: str | Path | None = None, *,
                  overwrite: bool = False, executor: Executor | None = None) -> StageReport:
     """The features stage: detect and describe features of every image of the folder ``images`` (default:
@@ -273,8 +364,10 @@ def run_features(workspace: Workspace, config: PipelineConfig | None = None, ima
 
     Images are read and described by ``executor`` (default: ``config.num_workers`` local processes, 0:
     one per core; see :mod:`photogram.executor`) and written here, one transaction per image, in image
-    order as they finish; images that already have keypoints are skipped. The EXIF GPS position of each
-    image that has one becomes its pose prior (:func:`photogram.geo.store_gps_priors`, covariance from
+    order as they finish; images that already have keypoints are skipped. The cameras start from the
+    EXIF the metadata stage read (:func:`run_metadata`, run here first when it has not run on these
+    files). The EXIF GPS position of each image that has one becomes its pose prior
+    (:func:`photogram.geo.store_gps_priors`, covariance from
     ``config.georeferencing.gps_accuracy``, σ east, north, up in metres). A changed config recomputes the
     features and drops the matches (see :func:`_begin_stage`). Unreadable images are skipped with a
     warning naming the file and the reason. The workspace must belong to the folder
@@ -290,7 +383,7 @@ def run_features(workspace: Workspace, config: PipelineConfig | None = None, ima
     start = time.perf_counter()
     report = StageReport("features")
     paths = list_images(image_dir)  # raises on a folder without images
-    reconcile_image_source(workspace, image_dir, paths, overwrite)
+    metadata = image_metadata(workspace, image_dir, paths, overwrite)
     if config.thermal is not None:
         config = _thermal_feature_config(paths, config)
     digest = stage_hash(config)
@@ -344,7 +437,9 @@ def run_features(workspace: Workspace, config: PipelineConfig | None = None, ima
         logger.debug("features: %s: %d keypoints", name, len(keypoints))
 
     runner = resolve_executor(executor, config.num_workers, len(todo))
-    results = runner.map(_extract_image, todo, initializer=_feature_worker_init, initargs=(config, runner.parallel))
+    exifs = [metadata.exif(path.name) for path in todo]
+    results = runner.map(_extract_image, todo, exifs, initializer=_feature_worker_init,
+                         initargs=(config, runner.parallel))
     try:
         for result in progress(results, total=len(todo), desc="features", unit="img"):
             store(*result)
@@ -353,7 +448,7 @@ def run_features(workspace: Workspace, config: PipelineConfig | None = None, ima
     if db.images():
         from photogram.geo import store_gps_priors
 
-        store_gps_priors(db, image_dir, gps_accuracy)
+        store_gps_priors(db, metadata.gps(), gps_accuracy)
     if report.processed + report.skipped == 0:
         raise ValueError(f"{image_dir}: no readable image ({len(report.failed)} unreadable)")
     report.seconds = time.perf_counter() - start
@@ -863,7 +958,7 @@ def reconstruct(images: str | Path, workspace: Workspace, config: PipelineConfig
                 overwrite: bool = False) -> ReconstructResult:
     """Every stage of ``photogram reconstruct``, in order, on the folder ``images`` into ``workspace``.
 
-    The order is decided here: features → matching → mapping (the intrinsics route of
+    The order is decided here: metadata → features → matching → mapping (the intrinsics route of
     ``config.mapping.intrinsics``; georeferencing when the images carry GPS) → thermal (when
     ``config.features.thermal`` is set) → dense (when ``config.dense.enabled``) → radiance (when
     ``config.radiance.enabled``) → report (when ``config.report``). Each stage is
@@ -883,11 +978,13 @@ def reconstruct(images: str | Path, workspace: Workspace, config: PipelineConfig
 
     config = config if config is not None else PipelineConfig()
     save_config(workspace.root, config)
-    features = run_features(workspace, config, images, overwrite=overwrite)
+    metadata = run_metadata(workspace, config, images, overwrite=overwrite)
+    features = run_features(workspace, config, images)
     matching = run_matching(workspace, config)
     mapping = run_mapping(workspace, config, images=images)
     models = mapping.models
-    seconds = {"features": features.seconds, "matching": matching.seconds, "mapping": mapping.seconds}
+    seconds = {"metadata": metadata.seconds, "features": features.seconds, "matching": matching.seconds,
+               "mapping": mapping.seconds}
     result = ReconstructResult(models, mapping.mapping, features, matching, mapping.route, seconds=seconds)
     if config.thermal_enabled and models:  # per-point temperatures, reports/thermal.json
         thermal = run_thermal(workspace, config, images=images, models=models)
