@@ -22,7 +22,7 @@ from photogram.config import (
     read_workspace_config,
 )
 from photogram.io.workspace import Workspace
-from photogram.pipeline import reconstruct
+from photogram.pipeline import reconstruct, run_thermal
 from photogram.scene.render import box_room_scene, render
 from photogram.scene.synthetic import look_at
 from photogram.scene.two_view_geometry import TwoViewConfiguration
@@ -165,3 +165,24 @@ def test_reconstruct_from_python_and_a_rerun_does_no_work(room, tmp_path) -> Non
 def _write(path: Path, text: str) -> Path:
     path.write_text(text)
     return path
+
+
+def test_thermal_stage_from_the_config_and_its_rerun_does_no_work(room, tmp_path) -> None:
+    images, camera = room
+    thermal_images = tmp_path / "thermal"
+    thermal_images.mkdir()
+    for path in sorted(images.iterdir()):  # 16-bit "radiometric" copies: counts = 3000 + 4 * grey
+        grey = cv2.cvtColor(cv2.imread(str(path)), cv2.COLOR_BGR2GRAY).astype(np.uint16)
+        cv2.imwrite(str(thermal_images / f"{path.stem}.tiff"), 3000 + 4 * grey)
+    config = load_config(_write(tmp_path / "run.yaml", YAML.replace("CAMERA", str(camera))))
+    config = config.override({"features.thermal.method": "clahe", "thermal.linear": (0.01, -10.0)})
+    with Workspace(tmp_path / "ws") as ws:
+        first = reconstruct(thermal_images, ws, config)
+        again = run_thermal(ws, config)  # the same models and settings: read back, not computed again
+        changed = run_thermal(ws, config.override({"thermal.linear": (0.02, -10.0)}))
+    assert first.thermal is not None and first.thermal["unit"] == "degC"
+    assert first.thermal["models"][0]["points"] > 100
+    assert again.processed == 0 and again.skipped == first.thermal["models"][0]["points"]
+    assert again.document == first.thermal
+    assert changed.processed == again.skipped and changed.document != first.thermal
+    assert (tmp_path / "ws" / "sparse" / "0" / "points3D_thermal.ply").is_file()

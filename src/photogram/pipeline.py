@@ -861,6 +861,7 @@ def run_thermal(workspace: Workspace, config: PipelineConfig | None = None, *, i
     (:func:`photogram.thermal.stage.compute_thermal_products`: ``sparse/<k>/points3D_thermal.ply``, the
     consistency report ``reports/thermal.json`` and its plots), with ``config.thermal.linear`` as the
     raw-count conversion. ``models`` default to those on disk; the images to the workspace's folder.
+    It is skipped when it already ran on the same models (the bytes of ``sparse/``) with the same settings.
     """
     from photogram.thermal.radiometric import RadiometricCalibration
     from photogram.thermal.stage import compute_thermal_products
@@ -869,16 +870,28 @@ def run_thermal(workspace: Workspace, config: PipelineConfig | None = None, *, i
     start = time.perf_counter()
     image_dir = images if images is not None else _recorded_image_dir(workspace)
     models = models if models is not None else _read_models(workspace)
+    import json
+
     linear = config.thermal.linear
     try:  # the images the features stage left out (e.g. nearly uniform), for the report
-        import json
-
         skipped = json.loads((workspace.reports_dir / "features.json").read_text()).get("failed", {})
     except (OSError, ValueError):
         skipped = {}
+    digest = config_hash({"thermal": asdict(config.thermal), "preprocess": config.features.thermal,
+                          "images": str(image_dir), "models": _models_digest(workspace), "skipped": skipped})
+    document_path = workspace.reports_dir / "thermal.json"
+    if workspace.is_done("thermal", digest) and document_path.is_file():  # same models, same settings
+        try:
+            document = json.loads(document_path.read_text())
+            points = sum(m.get("points", 0) for m in document.get("models", []))
+            return ThermalStageReport("thermal", 0, points, dict(skipped), time.perf_counter() - start, document)
+        except ValueError:
+            pass  # an unreadable report: computed again
+    workspace.mark_started("thermal", digest)
     _, document = compute_thermal_products(workspace, image_dir, models,
                                            RadiometricCalibration.linear(*linear) if linear else None,
                                            config.features.thermal, skipped)
+    workspace.mark_done("thermal", digest)
     return ThermalStageReport("thermal", sum(m.get("points", 0) for m in document.get("models", [])), 0,
                               dict(skipped), time.perf_counter() - start, document)
 
