@@ -77,6 +77,7 @@ __all__ = [
 #: file name of the resolved configuration in a workspace
 CONFIG_FILE = "config.yaml"
 
+DETECTORS = ("sift", "harris", "liop")
 INTRINSICS_ROUTES = ("auto", "unknown", "exif")
 REFINE_CHOICES = ("auto", "refine", "fixed")
 
@@ -111,6 +112,11 @@ class FeatureConfig:
     single_camera: bool = True
     num_workers: int = 0
     thermal: PreprocessOptions | None = None
+
+    def check(self) -> None:
+        if self.detector not in DETECTORS:
+            raise ConfigError(f"unknown detector {self.detector!r} (features.detector); use 'sift', 'harris' or "
+                              "'liop'")
 
 
 @dataclass(frozen=True)
@@ -263,8 +269,6 @@ class PipelineConfig:
     report: bool = True
 
     def check(self) -> None:
-        if self.features.detector not in ("sift", "harris", "liop"):
-            raise ConfigError(f"features.detector: {self.features.detector!r} is not one of sift, harris, liop")
         from photogram.features.pairs import parse_pair_spec
 
         if self.matching.pairs != "file":

@@ -177,10 +177,19 @@ def gps_from_exif(paths: Sequence[str | Path]) -> dict[str, tuple[float, float, 
             exif = read_exif(path)
         except (OSError, ImageReadError):
             continue
-        if exif.has_gps:
-            alt = exif.gps_altitude if exif.gps_altitude is not None else float("nan")
-            out[Path(path).name] = (float(exif.gps_latitude), float(exif.gps_longitude), float(alt))
+        fix = gps_fix(exif)
+        if fix is not None:
+            out[Path(path).name] = fix
     return out
+
+
+def gps_fix(exif) -> tuple[float, float, float] | None:
+    """(latitude°, longitude°, altitude m or NaN) of an :class:`~photogram.io.images.ExifInfo`, or None
+    without a GPS fix."""
+    if not exif.has_gps:
+        return None
+    alt = exif.gps_altitude if exif.gps_altitude is not None else float("nan")
+    return float(exif.gps_latitude), float(exif.gps_longitude), float(alt)
 
 
 def store_gps_priors(db, source, accuracy: Sequence[float] = DEFAULT_GPS_ACCURACY) -> int:

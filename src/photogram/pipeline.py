@@ -9,6 +9,7 @@ pair's matches and geometry), so a crash loses at most the item in progress.
 from __future__ import annotations
 
 import itertools
+import json
 import logging
 import shutil
 import time
@@ -40,7 +41,7 @@ from photogram.io.workspace import Workspace, atomic_write_json, config_hash
 from photogram.progress import progress
 from photogram.scene.reconstruction import Image, Reconstruction
 from photogram.scene.two_view_geometry import TwoViewConfiguration
-from photogram.sfm.incremental import MappingReport, incremental_mapping
+from photogram.sfm.incremental import MapperOptions, MappingReport, incremental_mapping
 
 logger = logging.getLogger(__name__)
 
@@ -279,6 +280,7 @@ class ImageMetadata:
     :class:`~photogram.io.images.ExifInfo` fields, or None and "error": why not readable}."""
 
     records: dict[str, dict] = field(default_factory=dict)
+    read: int = 0  # files whose EXIF was read now (the others were known, same name and size)
 
     def exif(self, name: str) -> ExifInfo:
         fields = (self.records.get(name) or {}).get("exif")
@@ -286,13 +288,10 @@ class ImageMetadata:
 
     def gps(self) -> dict[str, tuple[float, float, float]]:
         """Image name -> (latitude°, longitude°, altitude m or NaN) of the images with an EXIF GPS fix."""
-        out = {}
-        for name in self.records:
-            exif = self.exif(name)
-            if exif.has_gps:
-                alt = exif.gps_altitude if exif.gps_altitude is not None else float("nan")
-                out[name] = (float(exif.gps_latitude), float(exif.gps_longitude), float(alt))
-        return out
+        from photogram.geo import gps_fix
+
+        fixes = {name: gps_fix(self.exif(name)) for name in self.records}
+        return {name: fix for name, fix in fixes.items() if fix is not None}
 
 
 def image_metadata(workspace: Workspace, image_dir: str | Path, paths: list[Path] | None = None,
@@ -301,21 +300,18 @@ def image_metadata(workspace: Workspace, image_dir: str | Path, paths: list[Path
     keeps the record of every file (by name and size in bytes) and only new or changed files are read
     (:func:`photogram.io.images.read_exif`, the header only). The workspace must belong to the folder
     (:func:`reconcile_image_source`; ``overwrite`` replaces another project)."""
-    import json
-
     paths = list_images(image_dir) if paths is None else paths
     reconcile_image_source(workspace, image_dir, paths, overwrite)
     try:
         known = json.loads((workspace.root / METADATA_FILE).read_text())
     except (OSError, ValueError):
         known = {}
+    known = known if isinstance(known, dict) else {}
+    sizes = _file_sizes(paths)
     records, read = {}, 0
     for path in paths:
-        try:
-            size = path.stat().st_size
-        except OSError:
-            size = -1
-        entry = known.get(path.name) if isinstance(known, dict) else None
+        size = sizes[path.name]
+        entry = known.get(path.name)
         if isinstance(entry, dict) and entry.get("bytes") == size and size >= 0:
             records[path.name] = entry
             continue
@@ -324,10 +320,10 @@ def image_metadata(workspace: Workspace, image_dir: str | Path, paths: list[Path
             records[path.name] = {"bytes": size, "exif": asdict(read_exif(path))}
         except (OSError, ImageReadError) as err:  # the features stage names an unreadable file
             records[path.name] = {"bytes": size, "exif": None, "error": str(getattr(err, "problem", err))}
-    if read or set(records) != set(known if isinstance(known, dict) else {}):
+    if read or set(records) != set(known):
         atomic_write_json(workspace.root / METADATA_FILE, records)
     logger.debug("metadata: %d images, %d read now", len(records), read)
-    return ImageMetadata(records)
+    return ImageMetadata(records, read)
 
 
 def run_metadata(workspace: Workspace, config: PipelineConfig | None = None, images: str | Path | None = None, *,
@@ -337,15 +333,8 @@ def run_metadata(workspace: Workspace, config: PipelineConfig | None = None, ima
     the GPS pose priors from it. Writes ``reports/metadata.json`` (images, with a focal length, with GPS)."""
     start = time.perf_counter()
     image_dir = images if images is not None else _recorded_image_dir(workspace)
-    known = set()
-    try:
-        import json
-
-        known = set(json.loads((workspace.root / METADATA_FILE).read_text()))
-    except (OSError, ValueError):
-        pass
     metadata = image_metadata(workspace, image_dir, overwrite=overwrite)
-    report = StageReport("metadata", len(set(metadata.records) - known), len(set(metadata.records) & known),
+    report = StageReport("metadata", metadata.read, len(metadata.records) - metadata.read,
                          {n: r["error"] for n, r in metadata.records.items() if r.get("error")},
                          time.perf_counter() - start)
     exifs = [metadata.exif(n) for n in metadata.records]
@@ -378,8 +367,7 @@ def run_features(workspace: Workspace, config: PipelineConfig | None = None, ima
     image_dir = images if images is not None else _recorded_image_dir(workspace)
     gps_accuracy = pipeline_config.georeferencing.gps_accuracy
     config = pipeline_config.features
-    if config.detector not in ("sift", "harris", "liop"):
-        raise ValueError(f"unknown detector {config.detector!r}; use 'sift', 'harris' or 'liop'")
+    config.check()  # a config built by hand has not been checked
     start = time.perf_counter()
     report = StageReport("features")
     paths = list_images(image_dir)  # raises on a folder without images
@@ -462,11 +450,14 @@ def run_features(workspace: Workspace, config: PipelineConfig | None = None, ima
     return report
 
 
-def _recorded_image_dir(workspace: Workspace) -> Path:
-    """The image folder the workspace belongs to (``project.json``, or the features stage's record)."""
+def _recorded_image_dir(workspace: Workspace, required: bool = True) -> Path | None:
+    """The image folder the workspace belongs to (``project.json``, or the features stage's record); None
+    when none is recorded and not ``required``."""
     recorded = workspace.image_source() or {}
     folder = recorded.get("image_dir") or ((workspace.stage_record("features") or {}).get("info") or {}).get(
         "image_dir")
+    if not folder and not required:
+        return None
     if not folder:
         raise ValueError(f"{workspace.root}: no image folder recorded; give the images (`photogram features IMAGES "
                          f"-o {workspace.root}`)")
@@ -682,22 +673,17 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
     pipeline_config = config if config is not None else PipelineConfig()
     options = pipeline_config.mapper_options()
     gps_priors = pipeline_config.georeferencing.gps_priors
-    image_dir = images
+    image_dir = images if images is not None else _recorded_image_dir(workspace, required=False)  # for colours
     start = time.perf_counter()
     from photogram._kernels import warm_kernels
 
     warm_kernels(("mapping",))  # nothing to do when the kernel cache is complete
-    if image_dir is None:  # the folder the features stage read, when it recorded one
-        record = workspace.stage_record("features") or {}
-        image_dir = (record.get("info") or {}).get("image_dir")
     route = "given"
     if mapper is None:
         route, mapper = mapping_route(workspace, pipeline_config.mapping.intrinsics,
                                       pipeline_config.features.camera_file)
     db = workspace.db
-    digest = config_hash({"options": asdict(options), "gps_priors": gps_priors, "inputs": db.counts(),
-                          "image_dir": None if image_dir is None else str(image_dir),
-                          "models": _models_digest(workspace)})
+    digest = _mapping_digest(workspace, options, gps_priors, image_dir)
     if write_models and mapper is None and workspace.is_done("mapping", digest):
         done = _finished_mapping(workspace)  # the same options on the same database: the models are on disk
         if done is not None:
@@ -768,11 +754,17 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
             **({"route": report.summary()} if hasattr(report, "summary") else {}),
         })
     if write_models and mapper is None:  # the inputs, and the models just written, as a later run sees them
-        digest = config_hash({"options": asdict(options), "gps_priors": gps_priors, "inputs": db.counts(),
-                              "image_dir": None if image_dir is None else str(image_dir),
-                              "models": _models_digest(workspace)})
+        digest = _mapping_digest(workspace, options, gps_priors, image_dir)
     workspace.mark_done("mapping", digest)
     return _mapping_stage_report(models, report, route, db, time.perf_counter() - start)
+
+
+def _mapping_digest(workspace: Workspace, options: MapperOptions, gps_priors: bool, image_dir) -> str:
+    """What decides whether mapping must run again: its options, the database's contents (counts of
+    images, keypoints, matches, geometries, priors), the colour source, and the models now on disk."""
+    return config_hash({"options": asdict(options), "gps_priors": gps_priors, "inputs": workspace.db.counts(),
+                        "image_dir": None if image_dir is None else str(image_dir),
+                        "models": _models_digest(workspace)})
 
 
 def _mapping_stage_report(models: list[Reconstruction], mapping: MappingReport, route: str, db, seconds: float,
@@ -787,13 +779,9 @@ def _mapping_stage_report(models: list[Reconstruction], mapping: MappingReport, 
 def _finished_mapping(workspace: Workspace) -> tuple[list[Reconstruction], MappingReport] | None:
     """The models of a finished mapping run and its report (registered images, the reasons of the others,
     from ``reports/mapping.json``); None when something is missing."""
-    import json
-
-    from photogram.io.colmap_model import read_model
-
     try:
         summary = json.loads((workspace.reports_dir / "mapping.json").read_text())
-        models = [read_model(workspace.sparse_dir(k, create=False)) for k in workspace.model_indices()]
+        models = _read_models(workspace)
     except (OSError, ValueError):
         return None
     by_name = {record.name: image_id for image_id, record in workspace.db.images().items()}
@@ -870,8 +858,6 @@ def run_thermal(workspace: Workspace, config: PipelineConfig | None = None, *, i
     start = time.perf_counter()
     image_dir = images if images is not None else _recorded_image_dir(workspace)
     models = models if models is not None else _read_models(workspace)
-    import json
-
     linear = config.thermal.linear
     try:  # the images the features stage left out (e.g. nearly uniform), for the report
         skipped = json.loads((workspace.reports_dir / "features.json").read_text()).get("failed", {})

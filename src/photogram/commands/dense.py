@@ -55,12 +55,12 @@ def print_dense_report(report, where) -> None:
 
 def _cmd_dense(args: argparse.Namespace) -> int:
     from photogram.commands.pipeline_options import config_from_args
-    from photogram.config import PipelineConfig, read_workspace_config
+    from photogram.config import read_workspace_config
     from photogram.dense.pipeline import densify_workspace
 
     setup_logging(args)
     saved = read_workspace_config(args.workspace) if Path(args.workspace).is_dir() else None
-    config = config_from_args(args, saved or PipelineConfig())
+    config = config_from_args(args, saved)
     report = densify_workspace(args.workspace, config.dense.options, args.model, args.images)
     print_dense_report(report, f"{args.workspace}/dense/{args.model}")
     return 0 if report.num_points else 1

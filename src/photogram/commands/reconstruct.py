@@ -152,7 +152,10 @@ def _reconstruct_in(ws, args: argparse.Namespace, config) -> int:
         how = ", ".join(f"{k} {v}" for k, v in rule.items())
         print(f"photogram reconstruct: {len(frames)} frames of {args.images} ({how})")
         images = str(Path(args.output) / "images")
-        if args.pairs is None and not args.pairs_file:
+        from photogram.config import MatchConfig
+
+        chosen = args.pairs is not None or args.pairs_file or config.matching.pairs != MatchConfig.pairs
+        if not chosen:  # neither the options nor the --config file chose the pairs
             config = config.override({"matching.pairs": "sequential"})
         video_seconds = time.perf_counter() - start
     result = reconstruct(images, ws, config, overwrite=args.overwrite)
