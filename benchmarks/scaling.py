@@ -59,7 +59,7 @@ def one(n: int, root: Path, compare: bool) -> dict:
     from photogram.executor import peak_rss_mb
     from photogram.geo import read_position_priors
     from photogram.io.workspace import Workspace
-    from photogram.pipeline import run_mapping, run_matching
+    from photogram.pipeline import run_georeferencing, run_mapping, run_matching
     from photogram.progress import set_progress
     from photogram.scene.aerial import SurveyOptions, write_synthetic_features
 
@@ -77,13 +77,16 @@ def one(n: int, root: Path, compare: bool) -> dict:
         out["pairs"] = report.processed
         start, cpu = time.perf_counter(), cpu_seconds()
         models = run_mapping(ws, config).models
+        run_georeferencing(ws, config, models=models)
         out["mapping_s"], out["mapping_cpu_s"] = time.perf_counter() - start, cpu_seconds() - cpu
         out["registered"] = len(models[0].registered_image_ids()) if models else 0
         frame = read_position_priors(ws.db).frame
         out["georef_centre_error_m"] = centre_error(models, survey, frame)
         out["peak_rss_mb"] = peak_rss_mb()
         if compare:
-            models = run_mapping(ws, config.override({"georeferencing.gps_priors": False})).models
+            plain = config.override({"georeferencing.gps_priors": False})
+            models = run_mapping(ws, plain).models
+            run_georeferencing(ws, plain, models=models)
             out["georef_centre_error_no_prior_m"] = centre_error(models, survey, frame)
     out["total_s"] = out["features_s"] + out["matching_s"] + out["mapping_s"]
     out["total_cpu_s"] = out["features_cpu_s"] + out["matching_cpu_s"] + out["mapping_cpu_s"]

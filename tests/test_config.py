@@ -160,6 +160,15 @@ def test_reconstruct_from_python_and_a_rerun_does_no_work(room, tmp_path) -> Non
         reconstruct(images, ws, changed)
     assert (tmp_path / "ws" / "sparse" / "0" / "images.bin").stat().st_mtime_ns != stamp  # a changed option maps again
     assert read_workspace_config(tmp_path / "ws") == changed
+    from photogram.io.colmap_model import read_model, write_model
+
+    mapped = read_model(tmp_path / "ws" / "sparse" / "0")
+    edited = read_model(tmp_path / "ws" / "sparse" / "0")
+    edited.delete_point3d(next(iter(edited.points3d)))
+    write_model(edited, tmp_path / "ws" / "sparse" / "0")  # a model changed by hand is not the mapping's result
+    with Workspace(tmp_path / "ws") as ws:
+        remapped = reconstruct(images, ws, changed)
+    assert len(remapped.models[0].points3d) == len(mapped.points3d) == len(edited.points3d) + 1
 
 
 def _write(path: Path, text: str) -> Path:

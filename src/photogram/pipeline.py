@@ -13,7 +13,7 @@ import json
 import logging
 import shutil
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -201,7 +201,6 @@ def _extract_image(path: Path, exif: ExifInfo):
 def _thermal_feature_config(paths: list[Path], config: FeatureConfig) -> FeatureConfig:
     """Thermal input checks before extraction: one bit depth for all files (else an error naming the
     files that differ), and the sequence's value range when normalising per sequence."""
-    from dataclasses import replace
 
     from photogram.thermal.preprocess import sequence_range
     from photogram.thermal.radiometric import check_uniform_bit_depth
@@ -664,11 +663,10 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
     :func:`photogram.sfm.projective.uncalibrated_mapper`; its report's ``summary()`` goes into the mapping
     report). The mapper's options are :meth:`PipelineConfig.mapper_options`. With pose priors in the
     database (EXIF GPS), the calibrated mapper adjusts with them (unless
-    ``config.georeferencing.gps_priors`` is False) and every model is georeferenced
-    (:func:`photogram.georef.georeference_models`, a robust Sim3 when it was not adjusted with them):
-    written in the local ENU frame in metres, with ``georeference.json`` (GPS residuals, outliers) and
-    ``cameras_geo.csv`` (WGS84, UTM) beside it. The calibrated route is skipped when it already ran with
-    the same options on the same database and its models are unchanged. Writes ``reports/mapping.json``.
+    ``config.georeferencing.gps_priors`` is False), so its models come out in the priors' local ENU
+    frame; :func:`run_georeferencing` then georeferences every model. The calibrated route is skipped
+    when it already ran with the same options on the same database and ``sparse/`` holds the models the
+    pipeline wrote. Writes ``reports/mapping.json``.
     """
     pipeline_config = config if config is not None else PipelineConfig()
     options = pipeline_config.mapper_options()
@@ -684,7 +682,7 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
                                       pipeline_config.features.camera_file)
     db = workspace.db
     digest = _mapping_digest(workspace, options, gps_priors, image_dir)
-    if write_models and mapper is None and workspace.is_done("mapping", digest):
+    if write_models and mapper is None and workspace.is_done("mapping", digest) and _models_as_written(workspace):
         done = _finished_mapping(workspace)  # the same options on the same database: the models are on disk
         if done is not None:
             logger.info("mapping: done with the same options and inputs; %d model(s) read from %s", len(done[0]),
@@ -701,15 +699,8 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
     priors = read_position_priors(db)
     with_priors = {"position_priors": priors} if gps_priors and priors is not None and mapper is None else {}
     models, report = (mapper or incremental_mapping)(cameras, images, geometries, options, **with_priors)
-    if priors is not None:
-        from photogram.georef import georeference_models, write_georeference
-
-        georeferenced = georeference_models(models, priors, bool(with_priors))
     if write_models:
-        from photogram.io.colmap_model import write_model
-        from photogram.io.ply import write_ply
-
-        for k, rec in enumerate(models):
+        for rec in models:
             rec.update_point_errors()
             if image_dir is not None:
                 pixels = {}
@@ -719,21 +710,7 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
                     except (ImageReadError, OSError) as err:
                         logger.warning("no colours from %s: %s", rec.images[image_id].name, err)
                 rec.set_point_colors(pixels)
-            folder = workspace.sparse_dir(k)
-            write_model(rec, folder)
-            if priors is not None:
-                write_georeference(folder, rec, priors.frame, *georeferenced[k])
-            points = np.array([p.xyz for p in rec.points3d.values()]).reshape(-1, 3)
-            colors = np.array([p.color for p in rec.points3d.values()], dtype=np.uint8).reshape(-1, 3)
-            write_ply(folder / "points3D.ply", points, colors)
-        if priors is not None:
-            from photogram.georef import georeference_summary
-
-            atomic_write_json(workspace.root / "reports" / "georeference.json",
-                              georeference_summary(georeferenced, priors.frame))
-        for stale in workspace.model_indices():  # models of an earlier run beyond this run's count
-            if stale >= len(models):
-                shutil.rmtree(workspace.sparse_dir(stale, create=False), ignore_errors=True)
+        write_sparse_models(workspace, models, "mapping")
         if _models_digest(workspace) != models_before:
             _drop_model_dependent_reports(workspace)
         infos = {name: (workspace.stage_record(name) or {}).get("info") or {} for name in ("features", "matching")}
@@ -753,18 +730,100 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
             "unregistered": {images[i].name: reason for i, reason in report.unregistered_reasons.items()},
             **({"route": report.summary()} if hasattr(report, "summary") else {}),
         })
-    if write_models and mapper is None:  # the inputs, and the models just written, as a later run sees them
-        digest = _mapping_digest(workspace, options, gps_priors, image_dir)
-    workspace.mark_done("mapping", digest)
+        workspace.mark_done("mapping", digest, {"adjusted_with_priors": bool(with_priors)})
     return _mapping_stage_report(models, report, route, db, time.perf_counter() - start)
+
+
+def write_sparse_models(workspace: Workspace, models: list[Reconstruction], stage: str) -> None:
+    """Write ``models`` (largest first) to ``sparse/<k>/`` (COLMAP binary and a coloured ``points3D.ply``),
+    remove the folders of an earlier run's extra models, and record the bytes written (the
+    ``sparse_models`` record: a later run tells the pipeline's models from models changed by hand)."""
+    from photogram.io.colmap_model import write_model
+    from photogram.io.ply import write_ply
+
+    for k, rec in enumerate(models):
+        folder = workspace.sparse_dir(k)
+        write_model(rec, folder)
+        points = np.array([p.xyz for p in rec.points3d.values()]).reshape(-1, 3)
+        colors = np.array([p.color for p in rec.points3d.values()], dtype=np.uint8).reshape(-1, 3)
+        write_ply(folder / "points3D.ply", points, colors)
+    for stale in workspace.model_indices():  # models of an earlier run beyond this run's count
+        if stale >= len(models):
+            shutil.rmtree(workspace.sparse_dir(stale, create=False), ignore_errors=True)
+    workspace.mark_done("sparse_models", _models_digest(workspace), {"written_by": stage})
+
+
+def _models_as_written(workspace: Workspace) -> bool:
+    """True when ``sparse/`` holds the bytes the pipeline last wrote there (mapping or georeferencing)."""
+    return workspace.is_done("sparse_models", _models_digest(workspace))
+
+
+@dataclass
+class GeoreferencingStageReport(StageReport):
+    """:func:`run_georeferencing`'s report: the section written to ``reports/georeference.json`` (empty
+    when the images carry no GPS)."""
+
+    summary: dict = field(default_factory=dict)
+
+
+def run_georeferencing(workspace: Workspace, config: PipelineConfig | None = None, *,
+                       models: list[Reconstruction] | None = None) -> GeoreferencingStageReport:
+    """The georeferencing stage: every model of ``sparse/`` (or ``models``, the mapping stage's, changed in
+    place) brought into the GPS priors' local ENU frame in metres and measured against them
+    (:func:`photogram.georef.georeference_models`: already there when the mapper adjusted with the
+    priors, else a robust Sim3), written back to ``sparse/<k>/`` with ``georeference.json`` (how, GPS
+    residuals, outliers) and ``cameras_geo.csv`` (WGS84, UTM) beside each model, and
+    ``reports/georeference.json``. Nothing to do when the database holds no position priors. Skipped
+    when it already ran on the models now on disk with the same priors and settings.
+    """
+    from photogram.geo import read_position_priors
+    from photogram.georef import georeference_models, georeference_summary, write_georeference
+
+    config = config if config is not None else PipelineConfig()
+    start = time.perf_counter()
+    report_path = workspace.reports_dir / "georeference.json"
+    priors = read_position_priors(workspace.db)
+    if priors is None:
+        report_path.unlink(missing_ok=True)  # from images that carried GPS before
+        return GeoreferencingStageReport("georeferencing", 0, 0, {}, time.perf_counter() - start)
+    adjusted = bool(((workspace.stage_record("mapping") or {}).get("info") or {}).get("adjusted_with_priors"))
+
+    def digest() -> str:
+        return config_hash({"georeferencing": asdict(config.georeferencing), "priors": workspace.db.counts(),
+                            "adjusted_with_priors": adjusted, "models": _models_digest(workspace)})
+
+    if workspace.is_done("georeferencing", digest()) and report_path.is_file():
+        try:
+            summary = json.loads(report_path.read_text())
+            return GeoreferencingStageReport("georeferencing", 0, len(workspace.model_indices()), {},
+                                             time.perf_counter() - start, summary)
+        except ValueError:
+            pass  # an unreadable report: georeferenced again
+    models = models if models is not None else _read_models(workspace)
+    models_before = _models_digest(workspace)
+    georeferenced = georeference_models(models, priors, adjusted)
+    if any(how.startswith("Sim3") for how, _ in georeferenced):  # the models moved: written again
+        write_sparse_models(workspace, models, "georeferencing")
+        if _models_digest(workspace) != models_before:
+            _drop_model_dependent_reports(workspace)
+    failed = {}
+    for k, rec in enumerate(models):
+        write_georeference(workspace.sparse_dir(k), rec, priors.frame, *georeferenced[k])
+        if georeferenced[k][1] is None:
+            failed[f"model {k}"] = georeferenced[k][0]
+    summary = georeference_summary(georeferenced, priors.frame)
+    atomic_write_json(report_path, summary)
+    workspace.mark_done("georeferencing", digest(), {"method": summary.get("method")})
+    return GeoreferencingStageReport("georeferencing", len(models) - len(failed), 0, failed,
+                                     time.perf_counter() - start, summary)
 
 
 def _mapping_digest(workspace: Workspace, options: MapperOptions, gps_priors: bool, image_dir) -> str:
     """What decides whether mapping must run again: its options, the database's contents (counts of
-    images, keypoints, matches, geometries, priors), the colour source, and the models now on disk."""
+    images, keypoints, matches, geometries, priors) and the colour source (and, checked beside it by
+    :func:`_models_as_written`, that the models on disk are those the pipeline wrote)."""
     return config_hash({"options": asdict(options), "gps_priors": gps_priors, "inputs": workspace.db.counts(),
-                        "image_dir": None if image_dir is None else str(image_dir),
-                        "models": _models_digest(workspace)})
+                        "image_dir": None if image_dir is None else str(image_dir)})
 
 
 def _mapping_stage_report(models: list[Reconstruction], mapping: MappingReport, route: str, db, seconds: float,
@@ -884,16 +943,44 @@ def run_thermal(workspace: Workspace, config: PipelineConfig | None = None, *, i
 
 def run_dense(workspace: Workspace, config: PipelineConfig | None = None, *,
               images: str | Path | None = None) -> DenseStageReport:
-    """The dense stage: depth maps, fused points and a mesh of model ``config.dense.model``
-    (:func:`photogram.dense.pipeline.densify_workspace` with ``config.dense.options``; ``reports/dense.json``)."""
+    """The dense stage: depth maps and fused points of model ``config.dense.model``
+    (:func:`photogram.dense.pipeline.densify_workspace` with ``config.dense.options``, without the mesh:
+    that is :func:`run_mesh`; ``reports/dense.json``)."""
     from photogram.dense.pipeline import densify_workspace
 
     config = config if config is not None else PipelineConfig()
     start = time.perf_counter()
-    dense = densify_workspace(workspace.root, config.dense.options, config.dense.model, images)
+    options = replace(config.dense.options, make_mesh=False)
+    dense = densify_workspace(workspace.root, options, config.dense.model, images)
     computed = sum(v == "computed" for v in dense.depth_maps.values())
     return DenseStageReport("dense", computed, len(dense.depth_maps) - computed, dict(dense.skipped),
                             time.perf_counter() - start, dense)
+
+
+@dataclass
+class MeshStageReport(StageReport):
+    """:func:`run_mesh`'s report: :class:`photogram.dense.pipeline.MeshReport` (``reports/mesh.json``), or
+    None when there was nothing to mesh."""
+
+    mesh: object | None = None
+
+
+def run_mesh(workspace: Workspace, config: PipelineConfig | None = None) -> MeshStageReport:
+    """The mesh stage: a surface of the fused points of model ``config.dense.model``
+    (:func:`photogram.dense.pipeline.mesh_workspace` with ``config.dense.options.mesh``: ``meshed.ply``,
+    ``meshed.obj``, ``reports/mesh.json``), skipped when it already ran on the same points with the same
+    options. Too few oriented points to mesh is a warning (the fused points stay), not an error."""
+    from photogram.dense.pipeline import mesh_workspace
+
+    config = config if config is not None else PipelineConfig()
+    start = time.perf_counter()
+    try:
+        mesh = mesh_workspace(workspace.root, config.dense.options.mesh, config.dense.model)
+    except ValueError as err:
+        logger.warning("mesh: no mesh of dense/%d: %s", config.dense.model, err)
+        return MeshStageReport("mesh", 0, 0, {f"dense/{config.dense.model}": str(err)}, time.perf_counter() - start)
+    return MeshStageReport("mesh", 0 if mesh.reused else 1, 1 if mesh.reused else 0, {},
+                           time.perf_counter() - start, mesh)
 
 
 @dataclass
@@ -933,8 +1020,10 @@ class ReconstructResult:
         mapping: the mapping report (registered images, why the others were not).
         features, matching: the reports of those stages.
         route: the intrinsics route ("known", "exif" or "unknown").
+        georeference: the georeferencing section (``reports/georeference.json``) or None (no GPS).
         thermal: the thermal stage's document (``reports/thermal.json``) or None when it did not run.
         dense: the dense stage's :class:`photogram.dense.pipeline.DenseReport` or None.
+        mesh: the mesh stage's :class:`photogram.dense.pipeline.MeshReport` or None.
         radiance: the radiance stage's report, or None when it did not run.
         report_path: the HTML report written, or None; ``report_error`` why none was written.
         seconds: wall time per stage.
@@ -945,8 +1034,10 @@ class ReconstructResult:
     features: StageReport
     matching: StageReport
     route: str
+    georeference: dict | None = None
     thermal: dict | None = None
     dense: object | None = None
+    mesh: object | None = None
     radiance: RadianceStageReport | None = None
     report_path: Path | None = None
     report_error: str | None = None
@@ -958,8 +1049,8 @@ def reconstruct(images: str | Path, workspace: Workspace, config: PipelineConfig
     """Every stage of ``photogram reconstruct``, in order, on the folder ``images`` into ``workspace``.
 
     The order is decided here: metadata → features → matching → mapping (the intrinsics route of
-    ``config.mapping.intrinsics``; georeferencing when the images carry GPS) → thermal (when
-    ``config.features.thermal`` is set) → dense (when ``config.dense.enabled``) → radiance (when
+    ``config.mapping.intrinsics``) → georeferencing (when the images carry GPS) → thermal (when
+    ``config.features.thermal`` is set) → dense and mesh (when ``config.dense.enabled``) → radiance (when
     ``config.radiance.enabled``) → report (when ``config.report``). Each stage is
     ``run_<stage>(workspace, config)`` and returns a :class:`StageReport`. The resolved config is saved
     first as ``WORKSPACE/config.yaml``. Every stage skips the work it already did with the same config,
@@ -985,12 +1076,19 @@ def reconstruct(images: str | Path, workspace: Workspace, config: PipelineConfig
     seconds = {"metadata": metadata.seconds, "features": features.seconds, "matching": matching.seconds,
                "mapping": mapping.seconds}
     result = ReconstructResult(models, mapping.mapping, features, matching, mapping.route, seconds=seconds)
+    if models:  # into the GPS frame, when the images carry GPS
+        georeferencing = run_georeferencing(workspace, config, models=models)
+        if georeferencing.summary:
+            result.georeference, seconds["georeferencing"] = georeferencing.summary, georeferencing.seconds
     if config.thermal_enabled and models:  # per-point temperatures, reports/thermal.json
         thermal = run_thermal(workspace, config, images=images, models=models)
         result.thermal, seconds["thermal"] = thermal.document, thermal.seconds
-    if config.dense.enabled and models:  # depth maps, fused points, mesh of one model
+    if config.dense.enabled and models:  # depth maps and fused points of one model, then its mesh
         dense = run_dense(workspace, config, images=images)
         result.dense, seconds["dense"] = dense.dense, dense.seconds
+        if config.dense.options.make_mesh and dense.dense.num_points:
+            mesh = run_mesh(workspace, config)
+            result.mesh, seconds["mesh"] = mesh.mesh, mesh.seconds
     if config.radiance.enabled and models:  # a radiance field of the largest model
         result.radiance = run_radiance(workspace, config, images=images)
         seconds["radiance"] = result.radiance.seconds

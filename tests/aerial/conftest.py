@@ -63,3 +63,23 @@ def gps_priors(rng, centres, sigma=(2.0, 2.0, 4.0), outlier: int | None = None) 
         gps[outlier, 0] += 100.0
     cov = np.repeat(np.diag(np.square(sigma))[None], len(centres), axis=0)
     return PositionPriors(np.arange(1, len(centres) + 1), gps, cov), gps
+
+
+def gps_workspace(tmp_path, rec: Reconstruction, centres: np.ndarray, frame, noise_m: float = 0.05):
+    """A workspace folder holding ``rec`` as ``sparse/0`` and a database whose images have WGS84 GPS
+    priors at ``centres`` (ENU of ``frame``) + N(0, ``noise_m``²)."""
+    from photogram.io.colmap_db import ColmapDatabase, PosePrior, PosePriorCoordinateSystem
+    from photogram.io.colmap_model import write_model
+
+    ws = tmp_path / "ws"
+    write_model(rec, ws / "sparse" / "0")
+    (ws / "reports").mkdir(parents=True)
+    db = ColmapDatabase(ws / "database.db")
+    camera_id = db.add_camera(rec.cameras[1])
+    gps = frame.wgs84_from_enu(centres + np.random.default_rng(0).normal(0, noise_m, centres.shape))
+    for image_id in sorted(rec.images):
+        assert db.add_image(rec.images[image_id].name, camera_id) == image_id
+        db.add_pose_prior(image_id, PosePrior(gps[image_id - 1], np.diag([noise_m ** 2] * 3),
+                                              coordinate_system=PosePriorCoordinateSystem.WGS84))
+    db.close()
+    return ws

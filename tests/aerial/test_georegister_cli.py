@@ -11,31 +11,15 @@ import numpy as np
 from photogram.cli import main
 from photogram.geo import LocalFrame
 from photogram.georef import camera_centres
-from photogram.io.colmap_db import ColmapDatabase, PosePrior, PosePriorCoordinateSystem
-from photogram.io.colmap_model import read_model, write_model
+from photogram.io.colmap_model import read_model
 
-from .conftest import nadir_block, scrambled
-
-
-def _workspace(tmp_path, rec, centres, frame):
-    ws = tmp_path / "ws"
-    write_model(rec, ws / "sparse" / "0")
-    (ws / "reports").mkdir(parents=True)
-    db = ColmapDatabase(ws / "database.db")
-    camera_id = db.add_camera(rec.cameras[1])
-    gps = frame.wgs84_from_enu(centres + np.random.default_rng(0).normal(0, 0.05, centres.shape))
-    for image_id in sorted(rec.images):
-        assert db.add_image(rec.images[image_id].name, camera_id) == image_id
-        db.add_pose_prior(image_id, PosePrior(gps[image_id - 1], np.diag([0.05 ** 2] * 3),
-                                              coordinate_system=PosePriorCoordinateSystem.WGS84))
-    db.close()
-    return ws
+from .conftest import gps_workspace, nadir_block, scrambled
 
 
 def test_georegister_gps_and_gcp(tmp_path, capsys):
     truth, centres = nadir_block(np.random.default_rng(8))
     frame = LocalFrame(46.5, 7.0, 600.0)
-    ws = _workspace(tmp_path, scrambled(truth), centres, frame)
+    ws = gps_workspace(tmp_path, scrambled(truth), centres, frame)
     assert main(["georegister", str(ws), "--gps", "-o", str(tmp_path / "geo")]) == 0
     out = read_model(tmp_path / "geo")
     geo = json.loads((tmp_path / "geo" / "georeference.json").read_text())

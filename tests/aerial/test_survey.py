@@ -15,7 +15,7 @@ from photogram.config import FeatureConfig, MappingConfig, MatchConfig, Pipeline
 from photogram.features.sift import SiftOptions
 from photogram.geo import read_position_priors
 from photogram.io.workspace import Workspace
-from photogram.pipeline import run_features, run_mapping, run_matching
+from photogram.pipeline import run_features, run_georeferencing, run_mapping, run_matching
 from photogram.scene.aerial import SurveyOptions, render_survey
 
 N, OUTLIER, NO_GPS = 24, 5, (10, 11)
@@ -47,8 +47,11 @@ def test_rendered_survey_with_gps_priors(tmp_path):
     shutil.copytree(tmp_path / "ws", tmp_path / "ws_no_prior")
     with Workspace(tmp_path / "ws") as ws:
         models = run_mapping(ws, config).models
+        run_georeferencing(ws, config, models=models)
     with Workspace(tmp_path / "ws_no_prior") as ws:
-        plain = run_mapping(ws, config.override({"georeferencing.gps_priors": False})).models
+        plain_config = config.override({"georeferencing.gps_priors": False})
+        plain = run_mapping(ws, plain_config).models
+        run_georeferencing(ws, plain_config, models=plain)
     assert len(models[0].registered_image_ids()) == N and len(plain[0].registered_image_ids()) == N
     with_priors, errors = _centre_rmse(models[0], survey, priors.frame)
     without, _ = _centre_rmse(plain[0], survey, priors.frame)

@@ -42,6 +42,27 @@ def test_dense_reconstruct_reaches_the_true_surface(dense_scene, tmp_path) -> No
     assert all(v == "reused" for v in again.depth_maps.values())
     assert again.num_points == report.num_points
 
+    # the mesh stage of a workspace meshes the fused points; a re-run on the same points does no work
+    import shutil
+
+    from photogram.config import PipelineConfig
+    from photogram.io.colmap_model import write_model
+    from photogram.pipeline import run_mesh
+
+    dense_dir = tmp_path / "ws" / "dense" / "0"
+    dense_dir.mkdir(parents=True)
+    shutil.copy(tmp_path / "dense" / "fused.ply", dense_dir / "fused.ply")
+    write_model(dense_scene.reconstruction, dense_dir / "sparse")
+    config = PipelineConfig().override({"dense.options.mesh.method": "sdf"})
+    with Workspace(tmp_path / "ws") as ws:
+        first = run_mesh(ws, config)
+        second = run_mesh(ws, config)
+        coarser = run_mesh(ws, config.override({"dense.options.mesh.voxel_factor": 3.0}))
+    assert first.processed == 1 and abs(first.mesh.num_faces - report.num_faces) <= 0.01 * report.num_faces
+    assert (dense_dir / "meshed.obj").is_file() and (tmp_path / "ws" / "reports" / "dense_mesh.png").is_file()
+    assert second.processed == 0 and second.skipped == 1 and second.mesh.num_faces == first.mesh.num_faces
+    assert coarser.processed == 1 and coarser.mesh.num_faces < first.mesh.num_faces
+
 
 def test_image_without_neighbours_gets_a_warning_and_no_depth_map(dense_scene, tmp_path, caplog) -> None:
     from photogram.dense.fusion import FusionOptions

@@ -124,7 +124,7 @@ def test_fountain_reconstructed_then_dense(tmp_path) -> None:
     report = json.loads((ws / "reports" / "dense.json").read_text())
     assert report["num_points"] > 50000
     assert report["median_reprojection_px"] < 1.0
-    assert report["num_faces"] > 1000
+    assert json.loads((ws / "reports" / "mesh.json").read_text())["num_faces"] > 1000  # the mesh stage's report
     cloud = read_ply(ws / "dense" / "0" / "fused.ply")
     assert len(cloud["points"]) == report["num_points"] and "normals" in cloud
     for name in ("dense_fused.png", "dense_mesh.png"):

@@ -1,9 +1,10 @@
 """``photogram dense WORKSPACE`` and ``photogram mesh POINTS.ply``: dense points and surfaces on the CPU.
 
-* ``dense``: model ``sparse/<k>`` of a workspace is undistorted into ``WORKSPACE/dense/<k>/``, then
-  per-image depth maps (plane sweep, several source views, in parallel processes; resumable), fused
-  points (``fused.ply`` + ``fused.ply.vis``) and a mesh (``meshed.ply``, ``meshed.obj``); the report
-  figures go to ``WORKSPACE/reports/dense.json`` and the pictures ``dense_fused.png``, ``dense_mesh.png``.
+* ``dense``: the dense and mesh stages (:func:`photogram.pipeline.run_dense`, :func:`~photogram.pipeline.run_mesh`):
+  model ``sparse/<k>`` of a workspace is undistorted into ``WORKSPACE/dense/<k>/``, then per-image depth
+  maps (plane sweep, several source views, in parallel processes; resumable), fused points
+  (``fused.ply`` + ``fused.ply.vis``) and a mesh (``meshed.ply``, ``meshed.obj``); the report figures go
+  to ``WORKSPACE/reports/dense.json`` and ``mesh.json``, the pictures to ``dense_fused.png``, ``dense_mesh.png``.
 * ``mesh``: a mesh of any PLY point cloud with normals (e.g. a ``fused.ply``).
 """
 
@@ -45,41 +46,46 @@ def register(commands) -> None:
     m.set_defaults(func=_cmd_mesh)
 
 
-def print_dense_report(report, where) -> None:
+def print_dense_report(report, where, mesh=None) -> None:
+    """The dense stage's summary (a :class:`photogram.dense.pipeline.DenseReport`), then the mesh stage's
+    (a :class:`photogram.dense.pipeline.MeshReport`) when there is one."""
     print(f"photogram dense: {where}")
-    for line in report.lines():
+    lines, files = report.lines(), dict(report.files)
+    if mesh is not None:
+        lines[-1:-1] = mesh.lines()  # before the time line
+        files.update(mesh.files)
+    for line in lines:
         print("  " + line)
-    for key, path in sorted(report.files.items()):
+    for key, path in sorted(files.items()):
         print(f"  {key}: {path}")
 
 
 def _cmd_dense(args: argparse.Namespace) -> int:
     from photogram.commands.pipeline_options import config_from_args
     from photogram.config import read_workspace_config
-    from photogram.dense.pipeline import densify_workspace
+    from photogram.io.workspace import Workspace
+    from photogram.pipeline import run_dense, run_mesh
 
     setup_logging(args)
-    saved = read_workspace_config(args.workspace) if Path(args.workspace).is_dir() else None
-    config = config_from_args(args, saved)
-    report = densify_workspace(args.workspace, config.dense.options, args.model, args.images)
-    print_dense_report(report, f"{args.workspace}/dense/{args.model}")
-    return 0 if report.num_points else 1
+    with Workspace(args.workspace, must_exist=True) as ws:
+        config = config_from_args(args, read_workspace_config(ws.root)).override({"dense.model": args.model})
+        dense = run_dense(ws, config, images=args.images).dense
+        mesh = None
+        if config.dense.options.make_mesh and dense.num_points:
+            mesh = run_mesh(ws, config).mesh
+    print_dense_report(dense, f"{args.workspace}/dense/{args.model}", mesh)
+    return 0 if dense.num_points else 1
 
 
 def _cmd_mesh(args: argparse.Namespace) -> int:
     import time
 
-    from photogram.dense.mesh import MeshOptions, mesh_from_points, write_mesh
-    from photogram.io.ply import read_ply
+    from photogram.dense.mesh import MeshOptions, mesh_from_ply, write_mesh
 
     source = Path(args.points)
-    cloud = read_ply(source)
-    if "normals" not in cloud:
-        raise ValueError(f"{source}: the points have no normals (nx ny nz); meshing needs oriented points")
     start = time.perf_counter()
-    mesh = mesh_from_points(cloud["points"], cloud["normals"], cloud.get("colors", None)[:, :3]
-                            if "colors" in cloud else None,
-                            MeshOptions(method=args.method, poisson_depth=args.depth, density_quantile=args.trim))
+    mesh, cloud = mesh_from_ply(source, MeshOptions(method=args.method, poisson_depth=args.depth,
+                                                         density_quantile=args.trim))
     out = Path(args.output) if args.output else source.with_name("meshed.ply")
     write_mesh(out, mesh)
     written = [str(out)]

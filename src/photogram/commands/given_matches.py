@@ -49,12 +49,14 @@ def reconstruct_given_matches(args: argparse.Namespace) -> int:
             return 0 if final["images"] == len(given.image_names) else 1
         from photogram.commands._common import print_models
         from photogram.commands.pipeline_options import config_from_args
-        from photogram.pipeline import run_mapping
+        from photogram.pipeline import run_georeferencing, run_mapping
 
         verify_given_matches(ws)
         config = config_from_args(args)
         if config.mapping.refine_intrinsics == "auto":  # the given camera is known: fixed by default
             config = config.override({"mapping.refine_intrinsics": "fixed"})
         report = run_mapping(ws, config, images=given.folder)
+        if report.models:
+            run_georeferencing(ws, config, models=report.models)
     print_models(report.models, report.mapping, args.output)
     return 0 if report.models else 1

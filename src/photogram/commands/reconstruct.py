@@ -83,7 +83,8 @@ def register(commands) -> None:
     add_verbosity_options(ma)
     ma.set_defaults(func=_cmd_match)
 
-    mp = commands.add_parser("map", help="stage 3: incremental mapping of a workspace")
+    mp = commands.add_parser("map", help="stage 3: mapping of a workspace (then georeferencing, when the "
+                                         "images carry GPS)")
     mp.add_argument("workspace", metavar="WORKSPACE", help="a workspace made by `photogram features` and `match`")
     mp.add_argument("--images", default=None, metavar="DIR",
                     help="image folder for point colours (default: the one the features stage read)")
@@ -162,7 +163,7 @@ def _reconstruct_in(ws, args: argparse.Namespace, config) -> int:
     if result.dense is not None:
         from photogram.commands.dense import print_dense_report
 
-        print_dense_report(result.dense, f"{args.output}/dense/{config.dense.model}")
+        print_dense_report(result.dense, f"{args.output}/dense/{config.dense.model}", result.mesh)
     if result.report_path is not None:
         print(f"photogram reconstruct: report {result.report_path}")
     elif result.report_error is not None:
@@ -228,10 +229,15 @@ def _cmd_match(args: argparse.Namespace) -> int:
 
 
 def _cmd_map(args: argparse.Namespace) -> int:
-    from photogram.pipeline import run_mapping
+    from photogram.pipeline import run_georeferencing, run_mapping
 
-    report, names = _continue_workspace(args, "mapping",
-                                        lambda ws, config: run_mapping(ws, config, images=args.images))
+    def mapping_and_georeferencing(ws, config):
+        report = run_mapping(ws, config, images=args.images)
+        if report.models:
+            run_georeferencing(ws, config, models=report.models)
+        return report
+
+    report, names = _continue_workspace(args, "mapping", mapping_and_georeferencing)
     print_models(report.models, report.mapping, args.workspace, names)
     for line in getattr(report.mapping, "lines", list)():  # the uncalibrated route's stages and recovered K
         print("  " + line)

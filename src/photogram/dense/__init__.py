@@ -2,8 +2,8 @@
 
 Owns everything between the sparse model and the surface: undistorted views, depth and normal maps,
 fused points and the mesh, resumable per image. It builds on camera, geometry, io, scene and
-undistort (and features for the two-view stereo matcher); the pipeline calls
-:func:`~photogram.dense.pipeline.densify_workspace`.
+undistort (and features for the two-view stereo matcher); the pipeline's dense and mesh stages call
+:func:`~photogram.dense.pipeline.densify_workspace` and :func:`~photogram.dense.pipeline.mesh_workspace`.
 
 * :mod:`~photogram.dense.stereo`: rectification from poses, SGBM / BM, left–right check, depth.
 * :mod:`~photogram.dense.neighbours`: source views and depth ranges from the sparse model.
@@ -12,5 +12,6 @@ undistort (and features for the two-view stereo matcher); the pipeline calls
   normals, visibility (and temperatures).
 * :mod:`~photogram.dense.mesh`: screened Poisson (Open3D, ``photogram[mesh]``) or a signed-distance
   surface with marching cubes; PLY and OBJ.
-* :mod:`~photogram.dense.pipeline`: ``densify_workspace(workspace)`` and ``dense_reconstruct(model, images, out)``.
+* :mod:`~photogram.dense.pipeline`: ``densify_workspace(workspace)``, ``mesh_workspace(workspace)`` and
+  ``dense_reconstruct(model, images, out)``.
 """

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Mesh", "MeshOptions", "mesh_from_points", "open3d_available", "write_mesh", "write_obj"]
+__all__ = ["Mesh", "MeshOptions", "mesh_from_ply", "mesh_from_points", "open3d_available", "write_mesh", "write_obj"]
 
 logger = logging.getLogger(__name__)
 
@@ -222,6 +222,19 @@ def mesh_from_points(points: np.ndarray, normals: np.ndarray, colors: np.ndarray
             raise ValueError("mesh method 'poisson' needs Open3D: pip install 'photogram[mesh]' (or use --method sdf)")
         return _poisson(pts, nrm, cols, options)
     return _sdf(pts, nrm, cols, options)
+
+
+def mesh_from_ply(path: str | os.PathLike, options: MeshOptions | None = None) -> tuple[Mesh, dict]:
+    """(the :func:`mesh_from_points` mesh of a PLY point cloud with normals, e.g. a ``fused.ply``, the
+    cloud read: :func:`photogram.io.ply.read_ply`'s dict). Raises ValueError naming the file when the
+    points have no normals."""
+    from photogram.io.ply import read_ply
+
+    cloud = read_ply(path)
+    if "normals" not in cloud:
+        raise ValueError(f"{path}: the points have no normals (nx ny nz); meshing needs oriented points")
+    colors = cloud["colors"][:, :3] if "colors" in cloud else None
+    return mesh_from_points(cloud["points"], cloud["normals"], colors, options), cloud
 
 
 def write_obj(path: str | os.PathLike, mesh: Mesh) -> None:

@@ -12,13 +12,15 @@ then :func:`dense_reconstruct` writes there::
     dense/<k>/meshed.ply, meshed.obj         the mesh (:mod:`photogram.dense.mesh`)
 
 and the workspace gets ``reports/dense.json`` and the pictures ``reports/dense_fused.png`` and
-``reports/dense_mesh.png``. A depth map whose ``.json`` holds the same hash (same options, cameras,
-poses, sources and depth range) and sound maps (:func:`check_depth_files`: readable, float32, the
-right shapes, valid values) is not recomputed, so an interrupted run resumes; a cached map that fails
-the check is recomputed with a warning naming the file; depth maps are
-computed in ``num_workers`` processes (one per core by default, each with one OpenCV thread), and the
-fusion memory-maps them from disk. An image with no usable source view gets no depth map and a
-warning; a workspace without a sparse model is an error that says so.
+``reports/dense_mesh.png``. In the pipeline the mesh is its own stage: :func:`mesh_workspace` meshes
+``fused.ply`` (``reports/mesh.json``), skipped when the points and its options are unchanged.
+
+A depth map whose ``.json`` holds the same hash (same options, cameras, poses, sources and depth range)
+and sound maps (:func:`check_depth_files`: readable, float32, the right shapes, valid values) is not
+recomputed, so an interrupted run resumes; a cached map that fails the check is recomputed with a
+warning naming the file; depth maps are computed in ``num_workers`` processes (one per core by default,
+each with one OpenCV thread), and the fusion memory-maps them from disk. An image with no usable source
+view gets no depth map and a warning; a workspace without a sparse model is an error that says so.
 """
 
 from __future__ import annotations
@@ -48,7 +50,8 @@ from photogram.io.workspace import atomic_write_bytes, atomic_write_json, config
 from photogram.progress import progress
 from photogram.scene.reconstruction import Reconstruction
 
-__all__ = ["DenseConfig", "DenseReport", "check_depth_files", "dense_reconstruct", "densify_workspace"]
+__all__ = ["DenseConfig", "DenseReport", "MeshReport", "check_depth_files", "dense_reconstruct", "densify_workspace",
+           "mesh_workspace"]
 
 logger = logging.getLogger(__name__)
 
@@ -365,29 +368,44 @@ def dense_reconstruct(reconstruction: Reconstruction, image_dir: str | os.PathLi
     return report
 
 
+def _report_camera(reconstruction: Reconstruction, points: np.ndarray, width: int):
+    """The camera and pose of the report's pictures: framing ``points`` from the model's cameras' side."""
+    from photogram.dense.pictures import report_viewpoint
+
+    ids = reconstruction.registered_image_ids()
+    cam = reconstruction.cameras[reconstruction.images[ids[0]].camera_id]
+    return report_viewpoint(cam, [reconstruction.images[i].cam_from_world for i in ids], points, width)
+
+
+def write_mesh_picture(mesh: Mesh, reconstruction: Reconstruction, points: np.ndarray, path: str | os.PathLike,
+                       width: int = 1024) -> str:
+    """A Lambert-shaded PNG of ``mesh`` from the viewpoint of the fused ``points``' picture; returns its path."""
+    from photogram.dense.pictures import mesh_picture, write_picture
+
+    camera, pose = _report_camera(reconstruction, points, width)
+    write_picture(Path(path), mesh_picture(mesh.vertices, mesh.faces, mesh.colors, camera, pose),
+                  f"mesh ({mesh.method}): {len(mesh.faces)} faces")
+    return str(path)
+
+
 def write_pictures(report: DenseReport, reconstruction: Reconstruction, folder: str | os.PathLike,
                    prefix: str = "dense", width: int = 1024) -> dict[str, str]:
     """PNG pictures of the fused cloud and the mesh (``<prefix>_fused.png``, ``<prefix>_mesh.png``)."""
-    from photogram.dense.pictures import mesh_picture, report_viewpoint, splat_points, write_picture
+    from photogram.dense.pictures import splat_points, write_picture
 
     if report.fused is None or not len(report.fused):
         return {}
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    ids = reconstruction.registered_image_ids()
-    cam = reconstruction.cameras[reconstruction.images[ids[0]].camera_id]
-    camera, pose = report_viewpoint(cam, [reconstruction.images[i].cam_from_world for i in ids], report.fused.points,
-                                    width)
+    camera, pose = _report_camera(reconstruction, report.fused.points, width)
     files = {}
     path = folder / f"{prefix}_fused.png"
     write_picture(path, splat_points(report.fused.points, report.fused.colors, camera, pose, radius=1),
                   f"fused points: {report.num_points}")
     files["fused_png"] = str(path)
     if report.mesh is not None and len(report.mesh.faces):
-        path = folder / f"{prefix}_mesh.png"
-        write_picture(path, mesh_picture(report.mesh.vertices, report.mesh.faces, report.mesh.colors, camera, pose),
-                      f"mesh ({report.mesh.method}): {report.num_faces} faces")
-        files["mesh_png"] = str(path)
+        files["mesh_png"] = write_mesh_picture(report.mesh, reconstruction, report.fused.points,
+                                               folder / f"{prefix}_mesh.png", width)
     return files
 
 
@@ -430,4 +448,75 @@ def densify_workspace(workspace: str | os.PathLike, config: DenseConfig | None =
     atomic_write_json(ws.reports_dir / "dense.json", report.to_json())
     ws.mark_done(f"dense_{model_index}", config_hash(dataclasses.replace(config, num_workers=0)),
                  {"points": report.num_points, "faces": report.num_faces})
+    return report
+
+
+@dataclass
+class MeshReport:
+    """What the mesh stage did: ``reports/mesh.json``."""
+
+    method: str | None = None
+    num_points: int = 0
+    num_vertices: int = 0
+    num_faces: int = 0
+    seconds: float = 0.0
+    reused: bool = False
+    files: dict[str, str] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"title": "Mesh", **dataclasses.asdict(self)}
+
+    def lines(self) -> list[str]:
+        return [f"mesh ({self.method}): {self.num_points} fused points -> {self.num_vertices} vertices, "
+                f"{self.num_faces} faces" + (" (reused)" if self.reused else f", {self.seconds:.1f} s")]
+
+
+def mesh_workspace(workspace: str | os.PathLike, options: MeshOptions | None = None,
+                   model_index: int = 0) -> MeshReport:
+    """The mesh stage of a workspace: a surface of ``dense/<model_index>/fused.ply``
+    (:func:`photogram.dense.mesh.mesh_from_ply`) written as ``meshed.ply`` and ``meshed.obj`` beside it,
+    with ``reports/mesh.json`` and the picture ``reports/dense_mesh.png``. Skipped when it already ran
+    with the same options on the same fused points (and its files are there).
+
+    Raises:
+        FileNotFoundError: no fused points (run the dense stage first).
+        ValueError: the fused points have too few oriented points to mesh.
+    """
+    from photogram.dense.mesh import mesh_from_ply
+    from photogram.io.colmap_model import read_model
+    from photogram.io.workspace import Workspace
+
+    options = options or MeshOptions()
+    root = Path(workspace)
+    ws = Workspace(root, must_exist=True)
+    out = root / "dense" / str(model_index)
+    fused = out / "fused.ply"
+    if not fused.is_file():
+        raise FileNotFoundError(f"{root}: no fused points {fused}; run 'photogram dense {root}' first")
+    import hashlib
+
+    with open(fused, "rb") as handle:  # the bytes, not the time: a dense re-run with the same result keeps the mesh
+        points_digest = hashlib.file_digest(handle, "sha256").hexdigest()
+    digest = config_hash({"mesh": dataclasses.asdict(options), "fused": points_digest})
+    report_path = ws.reports_dir / "mesh.json"
+    stage = f"mesh_{model_index}"
+    if ws.is_done(stage, digest) and report_path.is_file() and (out / "meshed.ply").is_file():
+        try:
+            fields = {k: v for k, v in json.loads(report_path.read_text()).items() if k != "title"}
+            return dataclasses.replace(MeshReport(**fields), reused=True)
+        except (OSError, ValueError, TypeError):
+            pass  # an unreadable report: meshed again
+    ws.mark_started(stage, digest)
+    start = time.perf_counter()
+    mesh, cloud = mesh_from_ply(fused, options)
+    report = MeshReport(mesh.method, len(cloud["points"]), len(mesh.vertices), len(mesh.faces))
+    for ext in ("ply", "obj"):
+        write_mesh(out / f"meshed.{ext}", mesh)
+        report.files[f"mesh_{ext}"] = str(out / f"meshed.{ext}")
+    report.seconds = time.perf_counter() - start
+    if len(mesh.faces):
+        report.files["mesh_png"] = write_mesh_picture(mesh, read_model(out / "sparse"), cloud["points"],
+                                                      ws.reports_dir / "dense_mesh.png")
+    atomic_write_json(report_path, report.to_json())
+    ws.mark_done(stage, digest, {"faces": report.num_faces})
     return report
