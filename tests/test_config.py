@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 from pathlib import Path
 
 import cv2
@@ -169,6 +170,13 @@ def test_reconstruct_from_python_and_a_rerun_does_no_work(room, tmp_path) -> Non
     with Workspace(tmp_path / "ws") as ws:
         remapped = reconstruct(images, ws, changed)
     assert len(remapped.models[0].points3d) == len(mapped.points3d) == len(edited.points3d) + 1
+    glob = changed.override({"mapping.mapper": "global"})  # the global mapper on the same matches (issue 20)
+    with Workspace(tmp_path / "ws") as ws:
+        global_run = reconstruct(images, ws, glob)
+    assert len(global_run.models) == 1 and len(global_run.models[0].registered_image_ids()) == 5
+    section = json.loads((tmp_path / "ws" / "reports" / "global_mapping.json").read_text())
+    assert section["rotation averaging"][0]["converged"] and section["global positioning"]
+    assert read_workspace_config(tmp_path / "ws").mapping.mapper == "global"
 
 
 def _write(path: Path, text: str) -> Path:

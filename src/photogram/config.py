@@ -52,6 +52,7 @@ from photogram.features.sift import SiftOptions
 from photogram.geo import DEFAULT_GPS_ACCURACY
 from photogram.geometry.two_view import TwoViewGeometryOptions
 from photogram.radiance.options import TrainConfig
+from photogram.sfm.global_mapper import GlobalMapperOptions
 from photogram.sfm.incremental import MapperOptions
 from photogram.thermal.preprocess import PreprocessOptions
 
@@ -78,6 +79,7 @@ __all__ = [
 CONFIG_FILE = "config.yaml"
 
 DETECTORS = ("sift", "harris", "liop")
+MAPPERS = ("incremental", "global")
 INTRINSICS_ROUTES = ("auto", "unknown", "exif")
 REFINE_CHOICES = ("auto", "refine", "fixed")
 
@@ -160,12 +162,19 @@ class MappingConfig:
         refine_intrinsics: "auto" (focal length and distortion refined by bundle adjustment, unless a
             camera file gave them), "refine" (refined, also a known camera's) or "fixed" (kept); it sets
             ``options.refine_focal`` and ``options.refine_extra`` (see :meth:`mapper_options`).
-        options: the incremental mapper's options.
+        options: the mapper's options (the incremental mapper's, and the adjustment, triangulation and
+            filtering settings the global mapper shares).
+        mapper: "incremental" (one image at a time, COLMAP's) or "global" (all rotations, then all
+            positions, then one adjustment: :func:`photogram.sfm.global_mapper.global_mapping`, GLOMAP's)
+            on the calibrated routes; the "unknown" route is projective either way.
+        global_mapper: the global mapper's own options.
     """
 
     intrinsics: str = "auto"
     refine_intrinsics: str = "auto"
     options: MapperOptions = field(default_factory=MapperOptions)
+    mapper: str = "incremental"
+    global_mapper: GlobalMapperOptions = field(default_factory=GlobalMapperOptions)
 
     def check(self) -> None:
         if self.intrinsics not in INTRINSICS_ROUTES:
@@ -173,6 +182,8 @@ class MappingConfig:
         if self.refine_intrinsics not in REFINE_CHOICES:
             raise ConfigError(f"mapping.refine_intrinsics: {self.refine_intrinsics!r} is not one of "
                               f"{', '.join(REFINE_CHOICES)}")
+        if self.mapper not in MAPPERS:
+            raise ConfigError(f"mapping.mapper: {self.mapper!r} is not one of {', '.join(MAPPERS)}")
         if self.options.max_reproj_error_px <= 0:
             raise ConfigError(f"mapping.options.max_reproj_error_px must be positive, got "
                               f"{self.options.max_reproj_error_px}")

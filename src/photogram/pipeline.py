@@ -657,16 +657,17 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
     """The mapping stage: the models of the verified pairs in the database, written to ``sparse/<k>/``
     with a PLY cloud (points coloured from the images of ``images``, default the workspace's folder).
 
-    The route comes from ``config.mapping.intrinsics`` and the camera file
-    (:func:`mapping_route`: the calibrated incremental mapper for "known" and "exif", the projective
-    route for "unknown"); ``mapper`` replaces it (same signature as :func:`incremental_mapping`, e.g.
+    The route comes from ``config.mapping.intrinsics`` and the camera file (:func:`mapping_route`: the
+    calibrated mapper for "known" and "exif", the projective route for "unknown"); the calibrated mapper is
+    ``config.mapping.mapper``: the incremental one (:func:`incremental_mapping`) or the global one
+    (:func:`photogram.sfm.global_mapper.global_mapping`, which also writes ``reports/global_mapping.json``);
+    ``mapper`` replaces it (same signature as :func:`incremental_mapping`, e.g.
     :func:`photogram.sfm.projective.uncalibrated_mapper`; its report's ``summary()`` goes into the mapping
-    report). The mapper's options are :meth:`PipelineConfig.mapper_options`. With pose priors in the
-    database (EXIF GPS), the calibrated mapper adjusts with them (unless
-    ``config.georeferencing.gps_priors`` is False), so its models come out in the priors' local ENU
-    frame; :func:`run_georeferencing` then georeferences every model. The calibrated route is skipped
-    when it already ran with the same options on the same database and ``sparse/`` holds the models the
-    pipeline wrote. Writes ``reports/mapping.json``.
+    report). The mapper's options are :meth:`PipelineConfig.mapper_options`. With pose priors in the database
+    (EXIF GPS), the calibrated mapper adjusts with them (unless ``config.georeferencing.gps_priors`` is False),
+    so its models come out in the priors' local ENU frame; :func:`run_georeferencing` then georeferences every
+    model. The calibrated route is skipped when it already ran with the same options on the same database and
+    ``sparse/`` holds the models the pipeline wrote. Writes ``reports/mapping.json``.
     """
     pipeline_config = config if config is not None else PipelineConfig()
     options = pipeline_config.mapper_options()
@@ -681,7 +682,14 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
         route, mapper = mapping_route(workspace, pipeline_config.mapping.intrinsics,
                                       pipeline_config.features.camera_file)
     db = workspace.db
-    digest = _mapping_digest(workspace, options, gps_priors, image_dir)
+    calibrated_mapper = incremental_mapping
+    if pipeline_config.mapping.mapper == "global":
+        from functools import partial
+
+        from photogram.sfm.global_mapper import global_mapping
+
+        calibrated_mapper = partial(global_mapping, global_options=pipeline_config.mapping.global_mapper)
+    digest = _mapping_digest(workspace, options, gps_priors, image_dir, pipeline_config.mapping)
     if write_models and mapper is None and workspace.is_done("mapping", digest) and _models_as_written(workspace):
         done = _finished_mapping(workspace)  # the same options on the same database: the models are on disk
         if done is not None:
@@ -698,7 +706,7 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
 
     priors = read_position_priors(db)
     with_priors = {"position_priors": priors} if gps_priors and priors is not None and mapper is None else {}
-    models, report = (mapper or incremental_mapping)(cameras, images, geometries, options, **with_priors)
+    models, report = (mapper or calibrated_mapper)(cameras, images, geometries, options, **with_priors)
     if write_models:
         for rec in models:
             rec.update_point_errors()
@@ -719,6 +727,11 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
         stage_memory = {name: info.get("peak_rss_mb") for name, info in infos.items()}
         stage_memory["mapping"] = peak_rss_mb()
         _write_refused_evidence(workspace, report)
+        section = workspace.reports_dir / "global_mapping.json"
+        if hasattr(report, "section"):  # the global mapper's steps
+            atomic_write_json(section, report.section({i: im.name for i, im in images.items()}))
+        else:
+            section.unlink(missing_ok=True)
         order = getattr(report, "registration_order", {})
         atomic_write_json(workspace.root / "reports" / "mapping.json", {
             "seconds": stage_seconds,
@@ -818,12 +831,14 @@ def run_georeferencing(workspace: Workspace, config: PipelineConfig | None = Non
                                      time.perf_counter() - start, summary)
 
 
-def _mapping_digest(workspace: Workspace, options: MapperOptions, gps_priors: bool, image_dir) -> str:
+def _mapping_digest(workspace: Workspace, options: MapperOptions, gps_priors: bool, image_dir, mapping=None) -> str:
     """What decides whether mapping must run again: its options, the database's contents (counts of
     images, keypoints, matches, geometries, priors) and the colour source (and, checked beside it by
     :func:`_models_as_written`, that the models on disk are those the pipeline wrote)."""
+    chosen = {} if mapping is None or mapping.mapper == "incremental" else {
+        "mapper": mapping.mapper, "global_mapper": asdict(mapping.global_mapper)}  # the incremental digest as before
     return config_hash({"options": asdict(options), "gps_priors": gps_priors, "inputs": workspace.db.counts(),
-                        "image_dir": None if image_dir is None else str(image_dir)})
+                        "image_dir": None if image_dir is None else str(image_dir), **chosen})
 
 
 def _mapping_stage_report(models: list[Reconstruction], mapping: MappingReport, route: str, db, seconds: float,

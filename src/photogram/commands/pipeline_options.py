@@ -176,6 +176,9 @@ def add_intrinsics_options(p: argparse.ArgumentParser) -> None:
                         "1.5-2)")
     p.add_argument("--no-gps-priors", action="store_true", default=None,
                    help="map without the EXIF GPS priors (the model is still georegistered to them by a Sim3)")
+    p.add_argument("--mapper", choices=("incremental", "global"), default=None,
+                   help="incremental: one image at a time (COLMAP's); global: all rotations, then all positions, "
+                        "then one adjustment (GLOMAP's; faster on large sets); default {=mapping.mapper}")
 
 
 def add_dense_options(p: argparse.ArgumentParser) -> None:
@@ -250,6 +253,7 @@ def config_updates(args: argparse.Namespace) -> dict[str, Any]:
     put(given("refine_principal_point"), "mapping.options.refine_principal_point")
     put(given("max_reproj_error"), "mapping.options.max_reproj_error_px")
     put(given("intrinsics"), "mapping.intrinsics")
+    put(given("mapper"), "mapping.mapper")
     if given("no_gps_priors"):
         updates["georeferencing.gps_priors"] = False
     put(given("dense"), "dense.enabled")
