@@ -80,6 +80,15 @@ KERNEL_GROUPS: dict[str, tuple[tuple[str, str, tuple[str, ...], float], ...]] = 
         ("sfm.tracks", "_roots", (_I1,), 1.0),
         ("sfm.view_graph", "_triangles_kernel", (_I1, _I1, _I1, _I2, _F1, "int64", _I2), 3.0),
     ),
+    # what the global mapper adds to "mapping" (``--mapper global``)
+    "global_mapping": (
+        ("sfm.global_positioning", "_reduced_system",
+         (_F2, _F2, _F1, _F1, _I1, _I1, _I1, _I1, "int64", "int64", _F3, _F2, "float64", "float64", "float64",
+          "float64"), 8.0),
+        ("sfm.global_positioning", "_back_substitute",
+         (_F2, _F2, _F2, _F1, _F1, _I1, _I1, _I1, _F3, _F2, _F3, _F1, _F1, "float64"), 3.0),
+        ("sfm.global_mapper", "_select_tracks_kernel", (_I1, _I1, _I1, "int64", "int64"), 1.0),
+    ),
 }
 # the groups of a whole reconstruction (photogram demo, photogram reconstruct)
 RECONSTRUCTION_GROUPS: tuple[str, ...] = ("matching", "two_view", "mapping")

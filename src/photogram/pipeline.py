@@ -676,14 +676,15 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
     start = time.perf_counter()
     from photogram._kernels import warm_kernels
 
-    warm_kernels(("mapping",))  # nothing to do when the kernel cache is complete
+    global_route = pipeline_config.mapping.mapper == "global"
+    warm_kernels(("mapping", "global_mapping") if global_route else ("mapping",))  # nothing to do when cached
     route = "given"
     if mapper is None:
         route, mapper = mapping_route(workspace, pipeline_config.mapping.intrinsics,
                                       pipeline_config.features.camera_file)
     db = workspace.db
     calibrated_mapper = incremental_mapping
-    if pipeline_config.mapping.mapper == "global":
+    if global_route:
         from functools import partial
 
         from photogram.sfm.global_mapper import global_mapping
