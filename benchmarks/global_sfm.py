@@ -10,12 +10,14 @@ per data set. The synthetic surveys of ``benchmarks/scaling.py`` (N images, ``gp
 priors) add the mapping time at scale and the georeferenced centre error (no alignment to the truth).
 
 Data: strecha-fountain-P11, strecha-Herz-Jesu-P8, middlebury-templeRing-subset (ground truth), and
-rbe549-unity-hall (K only: registered and time); synthetic surveys at ``--sizes`` (default 200,800).
+rbe549-unity-hall (K only: registered and time); synthetic surveys at ``--sizes`` (default 50,200,800; the
+mapping-time exponents of both photogram mappers are fitted over them).
 Workspaces are kept under ``--work`` and reused (a second run only maps again).
 
 Run: ``python benchmarks/global_sfm.py [--work DIR] [--datasets a,b] [--sizes 200,800]``; the last line is
 ``RESULT fountain_rre_deg=… fountain_centre_mm=… temple_rre_deg=… colmap_global_temple_rre_deg=…
-mapping_time_ratio_vs_incremental_n800=… mapping_time_ratio_vs_colmap_global=… georef_centre_error_m_n800=…``
+mapping_time_ratio_vs_incremental_n800=… mapping_time_ratio_vs_colmap_global=… georef_centre_error_m_n800=…
+mapping_time_exponent_global=…``
 (``mapping_time_ratio_vs_colmap_global``: photogram global / pycolmap global, summed over every row where
 both ran).
 """
@@ -248,7 +250,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--work", default=str(Path(tempfile.gettempdir()) / "photogram-bench-global"))
     parser.add_argument("--datasets", default=",".join(DATASETS))
-    parser.add_argument("--sizes", default="200,800", help="synthetic survey sizes ('' for none)")
+    parser.add_argument("--sizes", default="50,200,800", help="synthetic survey sizes ('' for none)")
     parser.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
@@ -281,13 +283,24 @@ def main() -> int:
     ratio_incremental = n800["global"]["seconds"] / n800["incremental"]["seconds"] if n800 else float("nan")
     print(f"mapping time photogram global / pycolmap global (summed over {len(both)} rows): {ratio_colmap:.2f} "
           "(target <= 1.5)")
+    surveys = sorted((r["images"], r) for key, r in rows.items() if key.startswith("n"))
+    exponents = {}
+    if len(surveys) >= 2:
+        from scaling import fit_exponent
+
+        sizes = [n for n, _ in surveys]
+        for mapper in ("incremental", "global"):
+            exponents[mapper] = fit_exponent(sizes, [r[mapper]["seconds"] for _, r in surveys])
+        print(f"mapping-time exponent over N = {sizes}: global {exponents['global']:.2f} (target <= 1.15), "
+              f"incremental {exponents['incremental']:.2f}")
     print(f"RESULT fountain_rre_deg={get('fountain', 'global', 'rre_deg')} "
           f"fountain_centre_mm={get('fountain', 'global', 'centre_rmse', 1e3)} "
           f"temple_rre_deg={get('temple', 'global', 'rre_deg')} "
           f"colmap_global_temple_rre_deg={get('temple', 'colmap-global', 'rre_deg')} "
           f"mapping_time_ratio_vs_incremental_n800={ratio_incremental:.3f} "
           f"mapping_time_ratio_vs_colmap_global={ratio_colmap:.3f} "
-          f"georef_centre_error_m_n800={get('n800', 'global', 'georef_centre_error_m')}")
+          f"georef_centre_error_m_n800={get('n800', 'global', 'georef_centre_error_m')} "
+          f"mapping_time_exponent_global={exponents.get('global', float('nan')):.3f}")
     return 0
 
 

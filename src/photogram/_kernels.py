@@ -41,11 +41,21 @@ _RO1 = "Array(float64, 1, 'C', readonly=True)"
 
 KERNEL_GROUPS: dict[str, tuple[tuple[str, str, tuple[str, ...], float], ...]] = {
     "matching": (
-        ("features.matching", "_scan_distances",
-         ("float32[:, ::1]", "float32[::1]", "float32[::1]", "int64", _I1, _F1, _F1, _F1, _I1), 1.0),
+        ("features.matching", "_scan_tile",
+         ("float32[:, ::1]", "float32[::1]", "float32[::1]", "int64", "int64", _I1, _F1, _F1, _F1, _I1, _F1), 1.0),
     ),
     "two_view": (
+        ("geometry.relative_pose", "_essential_search",
+         (_F2, _F2, _I2, "int64", "int64", "float64", "float64", "float64", _I2, _F2), 30.0),
+        ("geometry.relative_pose", "_fundamental_search",
+         (_F2, _F2, _I2, "int64", "int64", "float64", "float64", _F2), 30.0),
+        ("geometry.homography", "_homography_search",
+         (_F2, _F2, _I2, "int64", "float64", "float64", "float64", "float64", "float64"), 12.0),
         ("geometry.epipolar", "seven_point", (_F2, _F2, _F2), 30.0),
+        ("geometry.homography", "_symmetric_normal_equations",
+         (_F2, _F2, _F2, _F2, _F2, "float64", "float64", "int64", "float64", "boolean"), 4.0),
+        ("geometry.epipolar", "fundamental_and_jacobian", (_F2, _F2, "float64"), 2.0),
+        ("geometry.epipolar", "_fundamental_retract", (_F2, _F2, "float64", _F1), 1.0),
         ("geometry._five_point", "five_point_essentials", (_F2, _F2, _I2), 20.0),
         ("geometry.triangulation", "dlt_kernel", (_F3, _F3, _F2, _I1), 14.0),
         ("geometry.homography", "_minimal_homography", (_F2, _F2, "float64", "float64", "float64"), 12.0),

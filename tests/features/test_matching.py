@@ -37,6 +37,8 @@ def test_matches_equal_brute_force_reference(mutual: bool) -> None:
     ours = match_descriptors(d1, d2, options, chunk=128)
     ref = _reference(d1, d2, 0.8, mutual, 0.7)
     assert np.array_equal(ours, ref)
+    # tiles of other shapes (ragged last tiles in both directions) give the same matches
+    assert np.array_equal(match_descriptors(d1, d2, options, chunk=96, col_chunk=150), ref)
     # the true matches are found
     assert np.mean(ours[:, 1][ours[:, 0] < 300] == src[ours[:, 0][ours[:, 0] < 300]]) == 1.0
     assert np.count_nonzero(ours[:, 0] < 300) > 280

@@ -259,3 +259,23 @@ def test_fused_normal_equations_match_dense() -> None:
         assert np.isclose(cost, loss.cost(r**2), rtol=1e-10)
         assert np.allclose(JtJ, (J * w[:, None]).T @ J, rtol=1e-9, atol=1e-9)
         assert np.allclose(g, J.T @ (w * r), rtol=1e-9, atol=1e-9)
+
+
+def test_real_eigenvalues_match_numpy() -> None:
+    """The Hessenberg QR eigenvalues of the five- and seven-point solvers against LAPACK (numpy)."""
+    from photogram.geometry._five_point import real_eigenvalues
+
+    rng = np.random.default_rng(2)
+    for trial in range(300):
+        n = int(rng.integers(1, 11))
+        A = rng.normal(size=(n, n)) * 10.0 ** rng.uniform(-3, 3)
+        if trial % 3 == 0:
+            A = A @ A.T  # real spectrum
+        re, im, ok = real_eigenvalues(A)
+        assert ok
+        ours = re + 1j * im
+        ref = np.linalg.eigvals(A).astype(complex)
+        scale = max(1.0, np.abs(ref).max())
+        assert max(np.min(np.abs(ours - r)) for r in ref) < 1e-10 * scale
+        if trial % 3 == 0:
+            assert np.all(im == 0.0)

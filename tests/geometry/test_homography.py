@@ -21,6 +21,8 @@ from photogram.datasets.strecha import shared_data_dir
 from photogram.geometry.homography import (
     HomographyDecomposition,
     HomographyEstimator,
+    _sphere_basis,
+    _symmetric_normal_equations,
     _symmetric_residuals_and_jacobians,
     decompose_homography,
     estimate_homography,
@@ -39,7 +41,7 @@ from photogram.geometry.homography import (
 )
 from photogram.geometry.rigid import Rigid3
 from photogram.geometry.rotation import relative_rotation_error_deg, so3_exp
-from photogram.robust.losses import RobustLoss
+from photogram.robust.losses import RobustLoss, loss_code, robustify
 from photogram.robust.ransac import RansacOptions, RefinableEstimator, msac_score
 
 DATA = shared_data_dir() / "oxford-affine-graf-boat"  # $PHOTOGRAM_DATA, else ../shared/data
@@ -257,6 +259,27 @@ def test_symmetric_jacobians_match_finite_differences():
         rm, _ = _symmetric_residuals_and_jacobians(Hn - step.reshape(3, 3), p1, p2, 0.7, 1.3)
         J_num[:, :, k] = (rp - rm) / (2 * eps)
     np.testing.assert_allclose(J, J_num, rtol=1e-6, atol=1e-8)
+
+
+@pytest.mark.parametrize("loss", [RobustLoss(), RobustLoss("huber", 0.5), RobustLoss("cauchy", 1.0)])
+def test_fused_symmetric_normal_equations_equal_the_generic_ones(loss):
+    """The fused kernel of the refinement gives the normal equations that robustified residual blocks and
+    Jacobians of :func:`_symmetric_residuals_and_jacobians` give (the generic LM's route)."""
+    rng = np.random.default_rng(6)
+    Hn = np.eye(3) + rng.normal(size=(3, 3)) * 0.1
+    p1 = rng.normal(size=(40, 2))
+    p2 = rng.normal(size=(40, 2))
+    h = Hn.ravel() / np.linalg.norm(Hn)
+    Hh = h.reshape(3, 3)
+    B = _sphere_basis(h)
+    r, J = _symmetric_residuals_and_jacobians(Hh, p1, p2, 0.7, 1.3)
+    rr, JJ = robustify(r, J @ B, loss)
+    J2 = JJ.reshape(-1, 8)
+    cost, JtJ, g = _symmetric_normal_equations(Hh, np.linalg.inv(Hh), B, p1, p2, 0.7, 1.3, loss_code(loss),
+                                               loss.scale, True)
+    np.testing.assert_allclose(cost, loss.cost(np.einsum("nk,nk->n", r, r)), rtol=1e-12)
+    np.testing.assert_allclose(JtJ, J2.T @ J2, rtol=1e-9, atol=1e-9 * np.abs(JtJ).max())
+    np.testing.assert_allclose(g, J2.T @ rr.reshape(-1), rtol=1e-9, atol=1e-9 * np.abs(g).max())
 
 
 @pytest.mark.parametrize("seed", range(3))

@@ -190,3 +190,39 @@ def test_essential_matrix_of_result_is_consistent() -> None:
     scene = random_two_view_scene(np.random.default_rng(6), 100, noise_px=0.2)
     result = estimate_relative_pose(scene.points1, scene.points2, scene.camera1, scene.camera2)
     assert np.allclose(result.essential_matrix, essential_from_pose(result.cam2_from_cam1))
+
+
+def _without_search(estimator):
+    """The same estimator with the compiled search hidden: the engine then fits and scores per sample."""
+    class Plain(type(estimator)):
+        search = None
+
+    plain = object.__new__(Plain)
+    plain.__dict__.update(estimator.__dict__)
+    return plain
+
+
+@pytest.mark.parametrize("kind", ["essential", "fundamental", "homography"])
+def test_compiled_search_gives_the_per_sample_result(kind: str) -> None:
+    """The numba hypothesise-and-verify loop (``search``) visits the same samples and models in the same
+    order as one ``fit`` + ``score`` per sample: the same model, inliers and iteration count."""
+    from photogram.geometry.homography import HomographyEstimator
+    from photogram.geometry.relative_pose import EssentialEstimator, FundamentalEstimator
+    from photogram.robust.ransac import ransac
+
+    scene = random_two_view_scene(np.random.default_rng(7), 150, noise_px=0.5, outlier_ratio=0.5,
+                                  planar=kind == "homography")
+    if kind == "essential":
+        x1, x2 = scene.camera1.cam_from_img(scene.points1), scene.camera2.cam_from_img(scene.points2)
+        estimator = EssentialEstimator(x1, x2, scene.camera1.focal_length, 2.0)
+    elif kind == "fundamental":
+        estimator = FundamentalEstimator(scene.points1, scene.points2, 2.0)
+    else:
+        estimator = HomographyEstimator(scene.points1, scene.points2)
+    options = RansacOptions(max_error=2.0, min_iterations=100)
+    fast = ransac(estimator, options, np.random.default_rng(3))
+    slow = ransac(_without_search(estimator), options, np.random.default_rng(3))
+    assert fast.success and slow.success
+    assert fast.num_iterations == slow.num_iterations
+    assert np.array_equal(fast.inlier_mask, slow.inlier_mask)
+    assert fast.score == pytest.approx(slow.score, rel=1e-9)

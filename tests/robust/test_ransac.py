@@ -443,3 +443,28 @@ def test_options_defaults_are_valid():
     options = RansacOptions(max_error=1.0)
     assert 0 < options.confidence < 1 and options.min_iterations <= options.max_iterations
     RansacOptions(max_error=1.0, min_iterations=0, max_iterations=1)
+
+
+def test_min_num_inliers_bounds_the_search_before_any_model():
+    """A model needs min_num_inliers of the n data: the search never runs longer than
+    log(1-p)/log(1-(m/n)^s) samples, also when no sample gives a model at all."""
+    from photogram.robust.ransac import MinimalSampler
+
+    rng = np.random.default_rng(31)
+    points = rng.uniform(-100, 100, (40, 2))
+
+    class NeverFits(LineEstimator):
+        def fit(self, sample):
+            super().fit(sample)
+            return []
+
+    p = 0.999
+    result = ransac(NeverFits(points), RansacOptions(max_error=0.01, confidence=p, min_iterations=0,
+                                                     max_iterations=5000, min_num_inliers=20), rng)
+    assert result.num_iterations == math.ceil(required_iterations(20 / 40, 2, p))
+    # the sampler's blocks and single samples are one stream
+    a, b = MinimalSampler(np.random.default_rng(5), 30, 3), MinimalSampler(np.random.default_rng(5), 30, 3)
+    rows = np.vstack([a.take(7), a.take(50)])
+    a.give_back(len(rows) - 9)
+    assert np.array_equal(np.vstack([b() for _ in range(9)]), rows[:9])
+    assert np.array_equal(a(), b())

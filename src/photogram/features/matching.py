@@ -27,43 +27,103 @@ class MatchingOptions:
 
 
 @njit(cache=True)
-def _scan_distances(dots: np.ndarray, sq1: np.ndarray, sq2: np.ndarray, start: int, best_j: np.ndarray,
-                    best_d: np.ndarray, second_d: np.ndarray, col_best: np.ndarray, col_arg: np.ndarray) -> None:
-    """One pass over a chunk of dot products: the two smallest squared distances of each row and the
-    smallest of each column so far (no temporaries)."""
+def _min_of(values: np.ndarray, start: int, stop: int) -> float:
+    """Smallest of ``values[start:stop]`` (inf when empty), with eight independent running minima so
+    that the loop runs at SIMD throughput instead of one compare's latency (exact in any order)."""
+    m0 = m1 = m2 = m3 = m4 = m5 = m6 = m7 = np.inf
+    j = start
+    while j + 8 <= stop:
+        m0 = min(m0, values[j])
+        m1 = min(m1, values[j + 1])
+        m2 = min(m2, values[j + 2])
+        m3 = min(m3, values[j + 3])
+        m4 = min(m4, values[j + 4])
+        m5 = min(m5, values[j + 5])
+        m6 = min(m6, values[j + 6])
+        m7 = min(m7, values[j + 7])
+        j += 8
+    m = min(min(min(m0, m1), min(m2, m3)), min(min(m4, m5), min(m6, m7)))
+    while j < stop:
+        m = min(m, values[j])
+        j += 1
+    return m
+
+
+@njit(cache=True)
+def _two_smallest(values: np.ndarray, n: int, block_minima: np.ndarray) -> tuple[float, float, int]:
+    """(smallest, second smallest, index of the first smallest) of ``values[:n]``; the second counts
+    a repeated smallest value again. One vectorised pass over blocks of 128 (their minima into
+    ``block_minima``), then the first smallest is looked for only inside the first block holding it."""
+    size = 128
+    best, block = np.inf, 0
+    for b in range((n + size - 1) // size):
+        m = _min_of(values, b * size, min(n, (b + 1) * size))
+        block_minima[b] = m
+        if m < best:
+            best, block = m, b
+    stop = min(n, (block + 1) * size)
+    first = block * size
+    while first < stop - 1 and values[first] != best:
+        first += 1
+    second = min(_min_of(values, block * size, first), _min_of(values, first + 1, stop))
+    for b in range((n + size - 1) // size):
+        if b != block:
+            second = min(second, block_minima[b])
+    return best, second, first
+
+
+@njit(cache=True)
+def _scan_tile(dots: np.ndarray, sq1: np.ndarray, sq2: np.ndarray, row0: int, col0: int, best_j: np.ndarray,
+               best_d: np.ndarray, second_d: np.ndarray, col_best: np.ndarray, col_arg: np.ndarray,
+               buffer: np.ndarray) -> None:
+    """Fold one (R, C) tile of dot products (rows ``row0…``, columns ``col0…``) into the two smallest
+    squared distances of each row and the smallest of each column seen so far.
+
+    Per row: the distances ‖a‖² + ‖b‖² − 2 a·b of the tile into ``buffer`` (C,) with the column
+    minima (first row wins a tie), then the smallest (first column wins a tie) and the second smallest
+    of the buffer, merged with the row's two best of the earlier
+    column tiles (:func:`_two_smallest`). Tiles visited in row-major order give exactly the result of
+    one pass over the whole matrix.
+    """
+    num_cols = dots.shape[1]
+    block_minima = np.empty((num_cols + 127) // 128)
+    tile_best = col_best[col0:col0 + num_cols]  # views: unit-stride loops that LLVM vectorises
+    tile_arg = col_arg[col0:col0 + num_cols]
     for r in range(dots.shape[0]):
-        b1, b2, j1 = np.inf, np.inf, -1
         s1 = sq1[r]
-        for j in range(dots.shape[1]):
-            d = s1 + sq2[j] - 2.0 * dots[r, j]
-            if d < b1:
-                b2 = b1
-                b1 = d
-                j1 = j
-            elif d < b2:
-                b2 = d
-            if d < col_best[j]:
-                col_best[j] = d
-                col_arg[j] = start + r
-        best_j[start + r] = j1
-        best_d[start + r] = b1
-        second_d[start + r] = b2
+        row = row0 + r
+        products = dots[r]
+        for j in range(num_cols):
+            d = s1 + sq2[j] - 2.0 * products[j]
+            buffer[j] = d
+            if d < tile_best[j]:
+                tile_best[j] = d
+                tile_arg[j] = row
+        m1, m2, j1 = _two_smallest(buffer, num_cols, block_minima)
+        if m1 < best_d[row]:
+            second_d[row] = min(best_d[row], m2)
+            best_d[row] = m1
+            best_j[row] = col0 + j1
+        else:
+            second_d[row] = min(second_d[row], m1)
 
 
 def match_descriptors(descriptors1: np.ndarray, descriptors2: np.ndarray,
-                      options: MatchingOptions | None = None, chunk: int = 512) -> np.ndarray:
+                      options: MatchingOptions | None = None, chunk: int = 512, col_chunk: int = 2048) -> np.ndarray:
     """Match two descriptor sets by exact nearest neighbours (brute force through BLAS).
 
-    Squared L2 distances come from one matrix product per chunk of rows, ‖a − b‖² = ‖a‖² + ‖b‖² − 2 a·b
-    (float32, then float64 for the two best of each row), which measured several times faster than
-    OpenCV's BFMatcher + knnMatch on 8k × 8k SIFT descriptors. The mutual check keeps, for each
-    column, the row with the smallest distance seen over all chunks.
+    Squared L2 distances come from one matrix product per (chunk × col_chunk) tile,
+    ‖a − b‖² = ‖a‖² + ‖b‖² − 2 a·b (float32 products, distances in float64), which measured several
+    times faster than OpenCV's BFMatcher + knnMatch on 8k × 8k SIFT descriptors. Tiles of 512 × 2048
+    (4 MB) stay in cache between the product and the scan that folds them into the per-row two best
+    and per-column best (twice the GEMM throughput of 512-row strips of 8192 columns on this
+    machine's 2 MB L2). The mutual check keeps, for each column, the row with the smallest distance.
 
     Args:
         descriptors1: (N1, D) float descriptors.
         descriptors2: (N2, D) float descriptors.
         options: ratio, mutual check and distance limit (on the L2 distance).
-        chunk: rows per matrix product (memory ~ chunk × N2 × 4 bytes).
+        chunk, col_chunk: rows and columns per matrix product (memory ~ chunk × col_chunk × 4 bytes).
     Returns:
         (M, 2) int indices (i1, i2) of the matches, sorted by i1.
     """
@@ -77,17 +137,23 @@ def match_descriptors(descriptors1: np.ndarray, descriptors2: np.ndarray,
         return np.zeros((0, 2), dtype=np.int64)
     sq1 = np.einsum("ij,ij->i", d1, d1)
     sq2 = np.einsum("ij,ij->i", d2, d2)
-    best_j = np.empty(n1, dtype=np.int64)
-    best_d = np.empty(n1)
-    second_d = np.empty(n1)
+    d2t = np.ascontiguousarray(d2.T)
+    best_j = np.full(n1, -1, dtype=np.int64)
+    best_d = np.full(n1, np.inf)
+    second_d = np.full(n1, np.inf)
     col_best = np.full(n2, np.inf)
     col_arg = np.full(n2, -1, dtype=np.int64)
-    dots = np.empty((min(chunk, n1), n2), dtype=np.float32)
+    cols = min(col_chunk, n2)
+    tile = np.empty(min(chunk, n1) * cols, dtype=np.float32)  # each tile C-contiguous (one kernel type)
+    buffer = np.empty(cols)
     for start in range(0, n1, chunk):
         stop = min(start + chunk, n1)
-        np.matmul(d1[start:stop], d2.T, out=dots[:stop - start])
-        _scan_distances(dots[:stop - start], sq1[start:stop], sq2, start, best_j, best_d, second_d, col_best,
-                        col_arg)
+        for col in range(0, n2, cols):
+            col_stop = min(col + cols, n2)
+            out = tile[:(stop - start) * (col_stop - col)].reshape(stop - start, col_stop - col)
+            np.matmul(d1[start:stop], d2t[:, col:col_stop], out=out)
+            _scan_tile(out, sq1[start:stop], sq2[col:col_stop], start, col, best_j, best_d, second_d, col_best,
+                       col_arg, buffer)
     best = np.sqrt(np.maximum(best_d, 0.0))
     second = np.sqrt(np.maximum(second_d, 0.0))
     keep = (best < options.ratio * second) & (best <= options.max_distance)

@@ -14,11 +14,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from photogram.geometry._five_point import real_eig, solve_five_point
-from photogram.geometry._so3_kernels import skew3, so3_exp3
+from photogram.geometry._five_point import real_eigenvalues, solve_five_point
+from photogram.geometry._small_linalg import gauss_jordan_reduce
+from photogram.geometry._so3_kernels import matmul3, skew3, so3_exp3
 from photogram.geometry.normalization import check_points2d, hartley_normalization
 from photogram.geometry.rigid import Rigid3
-from photogram.geometry.rotation import skew, so3_exp
+from photogram.geometry.rotation import skew
 from photogram.robust.losses import loss_rho_weight
 
 #: W of the decomposition E = U diag(1, 1, 0) Vᵀ into R = U W Vᵀ or U Wᵀ Vᵀ (H&Z Result 9.19)
@@ -225,9 +226,41 @@ CUBIC_FROM_SAMPLES = np.linalg.inv(np.vander(np.array([-1.0, 0.0, 1.0, 2.0]), 4)
 
 
 @njit(cache=True)
+def _det3(A: np.ndarray) -> float:
+    return (A[0, 0] * (A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1]) - A[0, 1] * (A[1, 0] * A[2, 2] - A[1, 2] * A[2, 0])
+            + A[0, 2] * (A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0]))
+
+
+@njit(cache=True)
+def _null_space_7x9(A: np.ndarray) -> np.ndarray:
+    """(2, 9) orthonormal basis of the null space of a (7, 9) matrix of rank 7 (Gauss–Jordan with
+    partial pivoting, several times cheaper than the SVD); an empty (0, 9) array when the rank is
+    below 7 (checked by the SVD, which also takes over when a pivot is tiny)."""
+    M = A.copy()
+    if not gauss_jordan_reduce(M, 7, 1e-10 * np.abs(M).max()):
+        _, S, Vt = np.linalg.svd(A)  # full: (9, 9)
+        if S[6] < 1e-10 * S[0]:
+            return np.zeros((0, 9))
+        return Vt[7:9].copy()
+    basis = np.zeros((2, 9))
+    for k in range(2):
+        for r in range(7):
+            basis[k, r] = -M[r, 7 + k]
+        basis[k, 7 + k] = 1.0
+        if k == 1:
+            basis[1] -= np.sum(basis[1] * basis[0]) * basis[0]
+        basis[k] /= np.sqrt(np.sum(basis[k] * basis[k]))
+    return basis
+
+
+@njit(cache=True)
 def seven_point(x1: np.ndarray, x2: np.ndarray, cubic_from_samples: np.ndarray) -> np.ndarray:
     """Kernel of :func:`fundamental_7point` (no input checks): (M, 3, 3) unit-norm fundamental matrices of
-    x1, x2 (7, 2), M from 0 (degenerate) to 3; ``cubic_from_samples`` is :data:`CUBIC_FROM_SAMPLES`."""
+    x1, x2 (7, 2), M from 0 (degenerate) to 3; ``cubic_from_samples`` is :data:`CUBIC_FROM_SAMPLES`.
+
+    The null space of the 7 × 9 system by Gauss–Jordan elimination, the cubic's real roots as the
+    eigenvalues of its companion matrix (:func:`photogram.geometry._five_point.real_eigenvalues`),
+    3 × 3 determinants and products written out: no LAPACK call in the common case (~2 µs)."""
     n1, T1 = hartley_normalise(x1)
     n2, T2 = hartley_normalise(x2)
     A = np.empty((7, 9))
@@ -237,17 +270,20 @@ def seven_point(x1: np.ndarray, x2: np.ndarray, cubic_from_samples: np.ndarray) 
             for b in range(3):
                 pb = n1[i, b] if b < 2 else 1.0
                 A[i, 3 * a + b] = qa * pb
-    _, S, Vt = np.linalg.svd(A)  # full: (9, 9)
     out = np.zeros((3, 3, 3))
-    if S[6] < 1e-10 * S[0]:
+    basis = _null_space_7x9(A)
+    if basis.shape[0] == 0:
         return out[:0].copy()
-    F1 = Vt[7].copy().reshape(3, 3)
-    F2 = Vt[8].copy().reshape(3, 3)
+    F1 = basis[0].copy().reshape(3, 3)
+    F2 = basis[1].copy().reshape(3, 3)
     D = F1 - F2
     dets = np.empty(4)
     for k, a in enumerate((-1.0, 0.0, 1.0, 2.0)):
-        dets[k] = np.linalg.det(F2 + a * D)
-    c = cubic_from_samples @ dets  # c3, c2, c1, c0
+        dets[k] = _det3(F2 + a * D)
+    c = np.zeros(4)  # c3, c2, c1, c0
+    for i in range(4):
+        for j in range(4):
+            c[i] += cubic_from_samples[i, j] * dets[j]
     scale = max(abs(c[0]), abs(c[1]), abs(c[2]), abs(c[3]))
     if scale == 0.0:
         return out[:0].copy()
@@ -260,8 +296,8 @@ def seven_point(x1: np.ndarray, x2: np.ndarray, cubic_from_samples: np.ndarray) 
         companion[0, 2] = -c[3] / c[0]
         companion[1, 0] = 1.0
         companion[2, 1] = 1.0
-        re, im, _, info = real_eig(companion)
-        if info != 0:
+        re, im, ok = real_eigenvalues(companion)
+        if not ok:
             return out[:0].copy()
         for k in range(3):
             if im[k] == 0.0:
@@ -276,7 +312,7 @@ def seven_point(x1: np.ndarray, x2: np.ndarray, cubic_from_samples: np.ndarray) 
             num = 2
     count = 0
     for k in range(num):
-        F = T2.T @ (F2 + roots[k] * D) @ T1
+        F = matmul3(matmul3(T2.T.copy(), F2 + roots[k] * D), T1)
         norm = np.sqrt(np.sum(F * F))
         if norm > 0.0 and np.isfinite(norm):
             out[count] = F / norm
@@ -401,28 +437,47 @@ def pose_from_essential(E: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> tuple[
 
 
 @njit(cache=True)
+def essential_decompositions(E: np.ndarray, x1: np.ndarray, x2: np.ndarray, W: np.ndarray
+                             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The four decompositions (U W Vᵀ or U Wᵀ Vᵀ, ±t) of one E (3, 3) and, for each, whether every
+    point of x1, x2 (N, 2) lies in front of both cameras: (4, 3, 3) R, (4, 3) t, (4,) bool, in the
+    order R₁ t, R₁ −t, R₂ t, R₂ −t."""
+    U, _, Vt = np.linalg.svd(E)
+    if np.linalg.det(U) < 0:
+        U = -U
+    if np.linalg.det(Vt) < 0:
+        Vt = -Vt
+    t = U[:, 2].copy()
+    out_R = np.empty((4, 3, 3))
+    out_t = np.empty((4, 3))
+    valid = np.zeros(4, dtype=np.bool_)
+    k = 0
+    for R in (U @ W @ Vt, U @ W.T @ Vt):
+        for sign in (1.0, -1.0):
+            ts = sign * t
+            d1, d2 = _ray_depths(R, ts, x1, x2)
+            out_R[k] = R
+            out_t[k] = ts
+            valid[k] = np.all(d1 > 0) and np.all(d2 > 0)
+            k += 1
+    return out_R, out_t, valid
+
+
+@njit(cache=True)
 def poses_from_essentials(essentials: np.ndarray, x1: np.ndarray, x2: np.ndarray,
-                           W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                          W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """For each E the decomposition with all sample points in front; (M', 3, 3), (M', 3)."""
     m = essentials.shape[0]
-    out_R = np.empty((m, 3, 3))
-    out_t = np.empty((m, 3))
+    out_R = np.empty((4 * m, 3, 3))
+    out_t = np.empty((4 * m, 3))
     count = 0
     for k in range(m):
-        U, _, Vt = np.linalg.svd(essentials[k])
-        if np.linalg.det(U) < 0:
-            U = -U
-        if np.linalg.det(Vt) < 0:
-            Vt = -Vt
-        t = U[:, 2].copy()
-        for R in (U @ W @ Vt, U @ W.T @ Vt):
-            for sign in (1.0, -1.0):
-                ts = sign * t
-                d1, d2 = _ray_depths(R, ts, x1, x2)
-                if np.all(d1 > 0) and np.all(d2 > 0):
-                    out_R[count] = R
-                    out_t[count] = ts
-                    count += 1
+        rotations, translations, valid = essential_decompositions(essentials[k], x1, x2, W)
+        for d in range(4):
+            if valid[d]:
+                out_R[count] = rotations[d]
+                out_t[count] = translations[d]
+                count += 1
     return out_R[:count].copy(), out_t[:count].copy()
 
 
@@ -473,11 +528,10 @@ def sampson_normal_equations(F: np.ndarray, dF: np.ndarray, x1: np.ndarray, x2: 
     """
     n = x1.shape[0]
     p = dF.shape[1]
-    JtJ = np.zeros((p, p))
-    g = np.zeros(p)
+    A = np.zeros((9, 9))  # Σ w ∂r/∂vec(F) ∂r/∂vec(F)ᵀ and Σ w r ∂r/∂vec(F): dF is applied once at the end
+    b = np.zeros(9)
     cost = 0.0
     dr = np.empty(9)
-    J = np.empty(p)
     for i in range(n):
         u1, v1, u2, v2 = x1[i, 0], x1[i, 1], x2[i, 0], x2[i, 1]
         c, gg, a0, a1, b0, b1 = _epipolar_terms(F, u1, v1, u2, v2)
@@ -494,22 +548,29 @@ def sampson_normal_equations(F: np.ndarray, dF: np.ndarray, x1: np.ndarray, x2: 
             for jj in range(3):
                 dg = 2.0 * (av[ii] * h1[jj] + h2[ii] * bv[jj])
                 dr[3 * ii + jj] = (h2[ii] * h1[jj] / sg + k * dg) * scale
-        for q in range(p):
-            acc = 0.0
-            for m in range(9):
-                acc += dr[m] * dF[m, q]
-            J[q] = acc
         rho, w = loss_rho_weight(loss, r * r, loss_scale)
         cost += 0.5 * rho
         if w == 0.0:
             continue
-        for q in range(p):
-            g[q] += w * J[q] * r
-            for m in range(q, p):
-                JtJ[q, m] += w * J[q] * J[m]
-    for q in range(p):
+        for q in range(9):
+            b[q] += w * dr[q] * r
+            for m in range(q, 9):
+                A[q, m] += w * dr[q] * dr[m]
+    for q in range(9):
         for m in range(q):
-            JtJ[q, m] = JtJ[m, q]
+            A[q, m] = A[m, q]
+    JtJ = np.zeros((p, p))
+    g = np.zeros(p)
+    for q in range(p):
+        for m in range(9):
+            g[q] += dF[m, q] * b[m]
+        for c in range(q, p):
+            acc = 0.0
+            for m in range(9):
+                for k in range(9):
+                    acc += dF[m, q] * A[m, k] * dF[k, c]
+            JtJ[q, c] = acc
+            JtJ[c, q] = acc
     return cost, JtJ, g
 
 
@@ -577,14 +638,48 @@ def essential_jacobian_wrt_pose(pose: Rigid3) -> np.ndarray:
     return _essential_pose_jacobian(pose.rotation, pose.translation)
 
 
-_GENERATORS = skew(np.eye(3))  # (3, 3, 3): [e_k]x
+@njit(cache=True)
+def _fundamental_retract(U: np.ndarray, V: np.ndarray, sigma: float, delta: np.ndarray
+                         ) -> tuple[np.ndarray, np.ndarray, float]:
+    return matmul3(U, so3_exp3(delta[0:3].copy())), matmul3(V, so3_exp3(delta[3:6].copy())), sigma + delta[6]
+
+
+@njit(cache=True)
+def fundamental_and_jacobian(U: np.ndarray, V: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray]:
+    """F = U diag(1, σ, 0) Vᵀ (3, 3) and the (9, 7) derivative of vec(F) (row-major) for the step of
+    :func:`fundamental_retract` (U ← U exp([δ₁₋₃]ₓ), V ← V exp([δ₄₋₆]ₓ), σ ← σ + δ₇), in one kernel:
+    the columns are U [e_k]ₓ D Vᵀ, −U D [e_k]ₓ Vᵀ and U diag(0, 1, 0) Vᵀ."""
+    D = np.zeros((3, 3))
+    D[0, 0], D[1, 1] = 1.0, sigma
+    Vt = V.T.copy()
+    F = matmul3(matmul3(U, D), Vt)
+    dF = np.empty((9, 7))
+    E = np.zeros(3)
+    for k in range(3):
+        E[:] = 0.0
+        E[k] = 1.0
+        G = skew3(E)
+        left = matmul3(matmul3(matmul3(U, G), D), Vt)
+        right = matmul3(matmul3(matmul3(U, D), G), Vt)
+        for m in range(9):
+            dF[m, k] = left[m // 3, m % 3]
+            dF[m, 3 + k] = -right[m // 3, m % 3]
+    mid = np.zeros((3, 3))
+    mid[1, 1] = 1.0
+    last = matmul3(matmul3(U, mid), Vt)
+    for m in range(9):
+        dF[m, 6] = last[m // 3, m % 3]
+    return F, dF
 
 
 def fundamental_retract(state: tuple[np.ndarray, np.ndarray, float], delta: np.ndarray
                         ) -> tuple[np.ndarray, np.ndarray, float]:
     """Orthonormal representation F = U diag(1, σ, 0) Vᵀ (Bartoli & Sturm 2004): 7-dof step."""
     U, V, sigma = state
-    return U @ so3_exp(delta[:3]), V @ so3_exp(delta[3:6]), sigma + delta[6]
+    U2, V2, sigma2 = _fundamental_retract(np.ascontiguousarray(U, dtype=np.float64),
+                                          np.ascontiguousarray(V, dtype=np.float64), float(sigma),
+                                          np.ascontiguousarray(delta, dtype=np.float64))
+    return U2, V2, float(sigma2)
 
 
 def fundamental_from_orthonormal(state: tuple[np.ndarray, np.ndarray, float]) -> np.ndarray:
@@ -599,14 +694,11 @@ def orthonormal_from_fundamental(F: np.ndarray) -> tuple[np.ndarray, np.ndarray,
     V = Vt.T
     if np.linalg.det(V) < 0:
         V = -V
-    return U, V, float(S[1] / S[0])
+    return np.ascontiguousarray(U), np.ascontiguousarray(V), float(S[1] / S[0])
 
 
 def fundamental_jacobian_wrt_orthonormal(state: tuple[np.ndarray, np.ndarray, float]) -> np.ndarray:
     """(9, 7) derivative of vec(F) for the step of :func:`fundamental_retract`."""
     U, V, sigma = state
-    D = np.diag([1.0, sigma, 0.0])
-    cols = [(U @ _GENERATORS[k] @ D @ V.T).reshape(9) for k in range(3)]
-    cols += [(U @ D @ (V @ _GENERATORS[k]).T).reshape(9) for k in range(3)]
-    cols.append((U @ np.diag([0.0, 1.0, 0.0]) @ V.T).reshape(9))
-    return np.column_stack(cols)
+    return fundamental_and_jacobian(np.ascontiguousarray(U, dtype=np.float64),
+                                    np.ascontiguousarray(V, dtype=np.float64), float(sigma))[1]

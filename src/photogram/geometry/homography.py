@@ -43,13 +43,14 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
+from photogram.geometry._small_linalg import gather_sample
 from photogram.geometry._so3_kernels import matmul3
 from photogram.geometry.epipolar import hartley_normalise
 from photogram.geometry.normalization import check_points2d, from_homogeneous, hartley_normalization, to_homogeneous
 from photogram.geometry.rigid import Rigid3
 from photogram.geometry.rotation import project_to_so3
-from photogram.optim.dense_lm import LMOptions, levenberg_marquardt
-from photogram.robust.losses import RobustLoss
+from photogram.optim.dense_lm import LMOptions, levenberg_marquardt_normal
+from photogram.robust.losses import RobustLoss, loss_code, loss_rho_weight
 from photogram.robust.ransac import RansacOptions, ransac
 
 __all__ = [
@@ -243,6 +244,39 @@ def _transfer_msac(H: np.ndarray, G: np.ndarray, symmetric: bool, x1: np.ndarray
         else:
             cost += t2  # also for NaN/inf (a point mapped to infinity)
     return cost, count
+
+
+@njit(cache=True, error_model="numpy")
+def _homography_search(x1: np.ndarray, x2: np.ndarray, samples: np.ndarray, row: int, best_score: float,
+                       max_error: float, collinear_sine: float, rank_tolerance: float, singular_det: float
+                       ) -> tuple[int, np.ndarray, float, int]:
+    """The compiled RANSAC loop of :class:`HomographyEstimator` with the transfer error
+    (:meth:`HomographyEstimator.search`): the minimal DLT of each (4,) row of ``samples`` from ``row``
+    on, its scale fixed as :func:`normalize_homography_scale` fixes it, and its MSAC cost; stops at
+    the first cost below ``best_score``.
+
+    Returns:
+        (row, H (3, 3), MSAC cost, inliers); (B, 0, inf, 0) when no sample's model beats it.
+    """
+    s1 = np.empty((4, 2))
+    s2 = np.empty((4, 2))
+    for r in range(row, samples.shape[0]):
+        gather_sample(x1, x2, samples[r], s1, s2)
+        ok, H = _minimal_homography(s1, s2, collinear_sine, rank_tolerance, singular_det)
+        if not ok:
+            continue
+        norm = np.sqrt(np.sum(H * H))
+        if norm == 0.0 or not np.isfinite(norm):
+            pass
+        elif abs(H[2, 2]) >= 1e-12 * norm:
+            H = H / H[2, 2]
+        else:
+            largest = H.ravel()[np.argmax(np.abs(H.ravel()))]
+            H = H * (np.sign(largest) / norm)
+        score, count = _transfer_msac(H, H, False, x1, x2, max_error)
+        if score < best_score:
+            return r, H, score, count
+    return samples.shape[0], np.zeros((3, 3)), np.inf, 0
 
 
 def _dlt_unchecked(x1: np.ndarray, x2: np.ndarray) -> np.ndarray | None:
@@ -476,6 +510,90 @@ def _symmetric_residuals_and_jacobians(
     return residuals, jacobians
 
 
+@njit(cache=True, error_model="numpy")
+def _symmetric_normal_equations(Hn: np.ndarray, G: np.ndarray, B: np.ndarray, p1: np.ndarray, p2: np.ndarray,
+                                scale1: float, scale2: float, loss: int, loss_scale: float,
+                                with_jacobians: bool) -> tuple[float, np.ndarray, np.ndarray]:
+    """Robust Gauss–Newton normal equations of the symmetric transfer error in one fused pass: the
+    residual blocks and Jacobians of :func:`_symmetric_residuals_and_jacobians`, times the tangent
+    basis ``B``, without materialising them.
+
+    Args:
+        Hn: (3, 3) homography in Hartley-normalised coordinates; G: its inverse.
+        B: (9, 8) tangent basis (:func:`_sphere_basis`) of the local step.
+        p1, p2: (N, 2) normalised points; scale1, scale2: their normalising scales (residuals in pixels).
+        loss, loss_scale: robust loss code (:func:`photogram.robust.losses.loss_code`) and scale.
+        with_jacobians: False for the cost alone.
+    Returns:
+        (cost ½ Σ ρ(‖rᵢ‖²) (inf with a point mapped to infinity, unless the loss caps it), JᵀWJ (8, 8),
+        JᵀWr (8,)) with W = ρ'(‖rᵢ‖²) per point (IRLS weights, as Ceres and
+        :func:`photogram.optim.dense_lm.levenberg_marquardt`).
+    """
+    A = np.zeros((9, 9))  # Σ w J9ᵀ J9 and Σ w J9ᵀ r over vec(Hn); the tangent basis is applied once at the end
+    b = np.zeros(9)
+    cost = 0.0
+    r = np.empty(4)
+    J9 = np.zeros((4, 9))
+    for i in range(p1.shape[0]):
+        x, y, u, v = p1[i, 0], p1[i, 1], p2[i, 0], p2[i, 1]
+        w = 1.0 / (Hn[2, 0] * x + Hn[2, 1] * y + Hn[2, 2])
+        fx = (Hn[0, 0] * x + Hn[0, 1] * y + Hn[0, 2]) * w
+        fy = (Hn[1, 0] * x + Hn[1, 1] * y + Hn[1, 2]) * w
+        z0 = G[0, 0] * u + G[0, 1] * v + G[0, 2]
+        z1 = G[1, 0] * u + G[1, 1] * v + G[1, 2]
+        z2 = G[2, 0] * u + G[2, 1] * v + G[2, 2]
+        wz = 1.0 / z2
+        bx, by = z0 * wz, z1 * wz
+        r[0], r[1] = (fx - u) / scale2, (fy - v) / scale2
+        r[2], r[3] = (bx - x) / scale1, (by - y) / scale1
+        sq = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]
+        if not np.isfinite(sq):
+            rho, _ = loss_rho_weight(loss, np.inf, loss_scale)
+            cost += 0.5 * rho
+            continue
+        rho, weight = loss_rho_weight(loss, sq, loss_scale)
+        cost += 0.5 * rho
+        if not with_jacobians or weight == 0.0:
+            continue
+        q = (x, y, 1.0)
+        zz = (z0, z1, z2)
+        for j in range(3):
+            # forward: d(fx)/dH_0j = w q_j, d(fy)/dH_1j = w q_j, d(f)/dH_2j = −f w q_j
+            J9[0, j] = w * q[j] / scale2
+            J9[0, 6 + j] = -fx * w * q[j] / scale2
+            J9[1, 3 + j] = w * q[j] / scale2
+            J9[1, 6 + j] = -fy * w * q[j] / scale2
+            # backward: d(b)/dH_ij = −(db/dz · G[:, i]) z_j
+            for ii in range(3):
+                J9[2, 3 * ii + j] = -(wz * G[0, ii] - bx * wz * G[2, ii]) * zz[j] / scale1
+                J9[3, 3 * ii + j] = -(wz * G[1, ii] - by * wz * G[2, ii]) * zz[j] / scale1
+        for c in range(9):
+            acc = 0.0
+            for a in range(4):
+                acc += J9[a, c] * r[a]
+            b[c] += weight * acc
+            for d in range(c, 9):
+                acc = 0.0
+                for a in range(4):
+                    acc += J9[a, c] * J9[a, d]
+                A[c, d] += weight * acc
+    for c in range(9):
+        for d in range(c):
+            A[c, d] = A[d, c]
+    JtJ = np.zeros((8, 8))
+    g = np.zeros(8)
+    for c in range(8):
+        for m in range(9):
+            g[c] += B[m, c] * b[m]
+        for d in range(8):
+            acc = 0.0
+            for m in range(9):
+                for k in range(9):
+                    acc += B[m, c] * A[m, k] * B[k, d]
+            JtJ[c, d] = acc
+    return cost, JtJ, g
+
+
 def _refine_unchecked(H: np.ndarray, x1: np.ndarray, x2: np.ndarray, loss: RobustLoss | None,
                       options: LMOptions | None) -> np.ndarray:
     p1, T1 = hartley_normalization(x1)
@@ -486,24 +604,26 @@ def _refine_unchecked(H: np.ndarray, x1: np.ndarray, x2: np.ndarray, loss: Robus
     if not (np.isfinite(norm) and norm > 0) or _inverse_or_none(Hn) is None:
         return normalize_homography_scale(H)
     h0 = Hn.ravel() / norm
+    loss = loss or RobustLoss()
+    code, loss_scale = loss_code(loss), float(loss.scale)
+    p1, p2 = np.ascontiguousarray(p1), np.ascontiguousarray(p2)
 
-    def evaluate(h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        Hh = h.reshape(3, 3)
-        if _inverse_or_none(Hh) is None:
-            return np.full((p1.shape[0], 4), np.inf), np.zeros((p1.shape[0], 4, 8))
-        r, J = _symmetric_residuals_and_jacobians(Hh, p1, p2, s1, s2)
+    def normal_equations(h: np.ndarray, with_jacobians: bool = True) -> tuple[float, np.ndarray, np.ndarray]:
+        Hh = np.ascontiguousarray(h.reshape(3, 3))
+        G = _inverse_or_none(Hh)
+        if G is None:  # every point goes to infinity
+            return 0.5 * float(np.sum(loss.evaluate(np.full(p1.shape[0], np.inf))[0])), np.zeros((8, 8)), np.zeros(8)
         # Jacobian w.r.t. the tangent step: d/dδ (h + Bδ)/‖h + Bδ‖ at δ = 0 is B (B ⊥ h).
-        J = J @ _sphere_basis(h)
-        bad = ~np.all(np.isfinite(r), axis=1)
-        if np.any(bad):
-            r = np.where(bad[:, None], np.inf, r)
-        return r, J
+        return _symmetric_normal_equations(Hh, G, _sphere_basis(h), p1, p2, s1, s2, code, loss_scale, with_jacobians)
+
+    def cost_only(h: np.ndarray) -> float:
+        return normal_equations(h, with_jacobians=False)[0]
 
     def retract(h: np.ndarray, delta: np.ndarray) -> np.ndarray:
         g = h + _sphere_basis(h) @ delta
         return g / np.linalg.norm(g)
 
-    result = levenberg_marquardt(evaluate, h0, retract, loss, options)
+    result = levenberg_marquardt_normal(normal_equations, cost_only, h0, retract, options)
     H_out = _similarity_inverse(T2) @ result.x.reshape(3, 3) @ T1
     return normalize_homography_scale(H_out)
 
@@ -518,7 +638,8 @@ def refine_homography(
     """Minimise the symmetric transfer error over the 8 degrees of freedom of H (H&Z §4.2.2, §4.5).
 
     Cost ½ Σᵢ ρ(d(x2ᵢ, H x1ᵢ)² + d(x1ᵢ, H⁻¹ x2ᵢ)²) in pixels², solved by Levenberg–Marquardt
-    (:func:`photogram.optim.dense_lm.levenberg_marquardt`) with analytic Jacobians. For conditioning,
+    (:func:`photogram.optim.dense_lm.levenberg_marquardt_normal`, with analytic Jacobians folded into
+    the normal equations in one numba pass, :func:`_symmetric_normal_equations`). For conditioning,
     H is optimised in Hartley-normalised coordinates of each image (residuals still in pixels), as a
     unit 9-vector updated on the sphere: ``h ← (h + B δ) / ‖h + B δ‖`` with B an orthonormal basis of
     h⊥ (so no entry of H needs to be fixed, and H[2, 2] ≈ 0 is fine).
@@ -605,6 +726,24 @@ class HomographyEstimator:
         if G is None:
             return float(self.num_data) * max_error * max_error, 0
         return _transfer_msac(H, G, symmetric, self.x1, self.x2, float(max_error))
+
+    def search(self, samples: np.ndarray, row: int, index: int, best_score: float,
+               max_error: float) -> tuple[int, int, np.ndarray | None, float, int]:
+        """The compiled fit + score loop over a block of samples (the ``SearchingEstimator`` protocol of
+        :func:`photogram.robust.ransac.ransac`); one model per sample, so ``index`` 0 is the sample's
+        model and ``index`` 1 moves on to the next sample."""
+        if self.residual == "symmetric":  # not compiled: one fit and score per sample
+            for r in range(row + (index > 0), len(samples)):
+                for model in self.fit(samples[r]):
+                    score, count = self.score(model, max_error)
+                    if score < best_score:
+                        return r, 0, model, score, count
+            return len(samples), 0, None, float("inf"), 0
+        r, H, score, count = _homography_search(self.x1, self.x2, samples, row + (index > 0), float(best_score),
+                                                float(max_error), _COLLINEAR_SINE, _RANK_TOLERANCE, _SINGULAR_DET)
+        if r >= len(samples):
+            return r, 0, None, float("inf"), 0
+        return r, 0, H, score, count
 
     def refine(self, model: np.ndarray, inliers: np.ndarray) -> np.ndarray | None:
         """DLT on the (K,) ``inliers`` (falls back to ``model`` if degenerate), then a few LM steps."""

@@ -16,6 +16,7 @@ calibrated case, as PoseLib does).
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass, field
 
@@ -24,16 +25,18 @@ from numba import njit
 
 from photogram.camera import Camera
 from photogram.geometry._five_point import PRODUCT, five_point_essentials
+from photogram.geometry._small_linalg import gather_sample
 from photogram.geometry.epipolar import (
     CUBIC_FROM_SAMPLES,
     ESSENTIAL_W,
     cheirality_mask,
+    essential_decompositions,
     essential_from_pose,
     essential_jacobian_wrt_pose,
     fundamental_8point,
+    fundamental_and_jacobian,
     fundamental_from_essential,
     fundamental_from_orthonormal,
-    fundamental_jacobian_wrt_orthonormal,
     fundamental_retract,
     orthonormal_from_fundamental,
     pose_from_essential,
@@ -63,6 +66,68 @@ def _essential_of(R: np.ndarray, t: np.ndarray) -> np.ndarray:
         E[1, j] = t[2] * R[0, j] - t[0] * R[2, j]
         E[2, j] = -t[1] * R[0, j] + t[0] * R[1, j]
     return E
+
+
+@njit(cache=True)
+def _essential_search(x1: np.ndarray, x2: np.ndarray, samples: np.ndarray, row: int, index: int, best_score: float,
+                      scale: float, max_error: float, table: np.ndarray, W: np.ndarray
+                      ) -> tuple[int, int, np.ndarray, np.ndarray, float, int]:
+    """The compiled RANSAC loop of :class:`EssentialEstimator` (:meth:`EssentialEstimator.search`): for
+    each (5,) row of ``samples`` from ``row`` on, the five-point essentials, their poses with the sample
+    in front, and the MSAC cost of each; stops at the first cost below ``best_score``.
+
+    The models of a row are the decompositions 4k + d (d as in
+    :func:`~photogram.geometry.epipolar.essential_decompositions`) of its essentials E_k that put the
+    sample in front of both cameras, as :meth:`EssentialEstimator.fit` lists them. E_k itself is scored
+    first (the Sampson error does not depend on the sign or scale of E, so this is the cost of its
+    poses up to rounding): only an E that can beat ``best_score`` is decomposed (an SVD and the
+    cheirality tests, which cost more than the five-point solve).
+
+    Returns:
+        (row, model index 4k + d, R (3, 3), t (3,), MSAC cost, inliers); (B, 0, I, 0, inf, 0) when no
+        model beats ``best_score``.
+    """
+    s1 = np.empty((5, 2))
+    s2 = np.empty((5, 2))
+    for r in range(row, samples.shape[0]):
+        gather_sample(x1, x2, samples[r], s1, s2)
+        essentials = five_point_essentials(s1, s2, table)
+        first = index if r == row else 0
+        for k in range(first // 4, essentials.shape[0]):
+            bound, _ = sampson_msac(essentials[k], x1, x2, scale, max_error)
+            if bound >= best_score * (1.0 + 1e-6) + 1e-12:  # no pose of this E beats the best
+                continue
+            rotations, translations, valid = essential_decompositions(essentials[k], s1, s2, W)
+            for d in range(first - 4 * k if 4 * k < first else 0, 4):
+                if not valid[d]:
+                    continue
+                score, count = sampson_msac(_essential_of(rotations[d], translations[d]), x1, x2, scale, max_error)
+                if score < best_score:
+                    return r, 4 * k + d, rotations[d].copy(), translations[d].copy(), score, count
+    return samples.shape[0], 0, np.eye(3), np.zeros(3), np.inf, 0
+
+
+@njit(cache=True)
+def _fundamental_search(x1: np.ndarray, x2: np.ndarray, samples: np.ndarray, row: int, index: int,
+                        best_score: float, max_error: float, cubic_from_samples: np.ndarray
+                        ) -> tuple[int, int, np.ndarray, float, int]:
+    """The compiled RANSAC loop of :class:`FundamentalEstimator` (:meth:`FundamentalEstimator.search`):
+    seven-point fundamentals of each (7,) row of ``samples`` from ``row`` on, scored by MSAC on the
+    Sampson error (pixels); stops at the first cost below ``best_score``.
+
+    Returns:
+        (row, model index, F (3, 3), MSAC cost, inliers); (B, 0, 0, inf, 0) when none beats it.
+    """
+    s1 = np.empty((7, 2))
+    s2 = np.empty((7, 2))
+    for r in range(row, samples.shape[0]):
+        gather_sample(x1, x2, samples[r], s1, s2)
+        models = seven_point(s1, s2, cubic_from_samples)
+        for m in range(index if r == row else 0, models.shape[0]):
+            score, count = sampson_msac(models[m], x1, x2, 1.0, max_error)
+            if score < best_score:
+                return r, m, models[m].copy(), score, count
+    return samples.shape[0], 0, np.zeros((3, 3)), np.inf, 0
 
 
 class EssentialEstimator:
@@ -101,6 +166,15 @@ class EssentialEstimator:
         E = _essential_of(model.rotation, model.translation)
         return sampson_msac(E, self.x1, self.x2, self.error_scale, max_error)
 
+    def search(self, samples: np.ndarray, row: int, index: int, best_score: float,
+               max_error: float) -> tuple[int, int, Rigid3 | None, float, int]:
+        """The compiled fit + score loop over a block of samples (the ``SearchingEstimator`` protocol)."""
+        r, m, R, t, score, count = _essential_search(self.x1, self.x2, samples, row, index, float(best_score),
+                                                     self.error_scale, float(max_error), PRODUCT, ESSENTIAL_W)
+        if r >= len(samples):
+            return r, 0, None, math.inf, 0
+        return r, m, Rigid3.from_trusted(R, t), score, count
+
     def refine(self, model: Rigid3, inliers: np.ndarray) -> Rigid3 | None:
         x1, x2 = self.x1[inliers], self.x2[inliers]
         # LO only has to rank models: a loose tolerance; the final refinement converges fully.
@@ -133,6 +207,15 @@ class FundamentalEstimator:
 
     def score(self, model: np.ndarray, max_error: float) -> tuple[float, int]:
         return sampson_msac(np.ascontiguousarray(model), self.x1, self.x2, 1.0, max_error)
+
+    def search(self, samples: np.ndarray, row: int, index: int, best_score: float,
+               max_error: float) -> tuple[int, int, np.ndarray | None, float, int]:
+        """The compiled fit + score loop over a block of samples (the ``SearchingEstimator`` protocol)."""
+        r, m, F, score, count = _fundamental_search(self.x1, self.x2, samples, row, index, float(best_score),
+                                                    float(max_error), CUBIC_FROM_SAMPLES)
+        if r >= len(samples):
+            return r, 0, None, math.inf, 0
+        return r, m, F, score, count
 
     def refine(self, model: np.ndarray, inliers: np.ndarray) -> np.ndarray | None:
         if len(inliers) < 8:
@@ -208,8 +291,7 @@ def refine_fundamental(F: np.ndarray, x1: np.ndarray, x2: np.ndarray, loss: Robu
     a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
 
     def normal_equations(state: tuple[np.ndarray, np.ndarray, float]) -> tuple[float, np.ndarray, np.ndarray]:
-        return sampson_normal_equations(fundamental_from_orthonormal(state),
-                                        fundamental_jacobian_wrt_orthonormal(state), a, b, 1.0, code, loss_scale)
+        return sampson_normal_equations(*fundamental_and_jacobian(*state), a, b, 1.0, code, loss_scale)
 
     def cost_only(state: tuple[np.ndarray, np.ndarray, float]) -> float:
         return sampson_cost(fundamental_from_orthonormal(state), a, b, 1.0, code, loss_scale)

@@ -13,7 +13,17 @@ BMVC 2012):
 3. when a model beats the best so far, locally optimise it: refit on its inliers (the estimator's
    non-minimal ``refine``) and repeat while the score improves;
 4. stop after N = log(1 − p) / log(1 − wˢ) iterations, with w the best inlier ratio so far, s the
-   sample size and p the confidence, clamped to [min_iterations, max_iterations].
+   sample size and p the confidence, clamped to [min_iterations, max_iterations]. w never drops
+   below ``min_inlier_ratio`` nor below ``min_num_inliers / n``: a model that explains fewer data is
+   rejected by the caller anyway, so searching longer for one cannot change the outcome (with
+   probability p an all-inlier sample of any acceptable model has been drawn by then). On the
+   small, mostly hopeless pairs of an exhaustive matching (15–40 matches) this bound is what ends
+   the search, long before the generic 0.25 floor would.
+
+Steps 1–2 are the hot loop. An estimator with a compiled ``search`` (:class:`SearchingEstimator`)
+runs them for a whole block of samples in one call and comes back only with a model that beats the
+best score (O(log N) times per run), so the Python engine costs nothing per iteration; the samples
+and the visiting order are the same as one ``fit`` + ``score`` call per sample, and so is the result.
 """
 
 from __future__ import annotations
@@ -62,6 +72,26 @@ class ScoringEstimator(Estimator[ModelT], Protocol[ModelT]):
 
 
 @runtime_checkable
+class SearchingEstimator(Estimator[ModelT], Protocol[ModelT]):
+    """An estimator whose hypothesise-and-verify loop is compiled (numba): minimal fits and MSAC
+    scores of a block of samples in one call."""
+
+    def search(self, samples: np.ndarray, row: int, index: int, best_score: float,
+               max_error: float) -> tuple[int, int, ModelT | None, float, int]:
+        """Fit the (B, sample_size) minimal ``samples`` from row ``row`` on (in row ``row``, from the
+        model at position ``index`` on), score every model, and stop at the first whose MSAC cost is
+        below ``best_score``.
+
+        Returns:
+            (its row, its position in that row, the model, its MSAC cost, its inlier count), where
+            position + 1 resumes after it; (B, 0, None, inf, 0) when no model of the block beats
+            ``best_score``. A row's models must be those of ``fit`` in the same order (positions may
+            skip numbers), and each cost that of ``score``.
+        """
+        ...
+
+
+@runtime_checkable
 class RefinableEstimator(Estimator[ModelT], Protocol[ModelT]):
     """An estimator that can also fit a model to many data (least squares or nonlinear refinement)."""
 
@@ -84,6 +114,9 @@ class RansacOptions:
         max_lo_steps: refits per local optimisation.
         min_inlier_ratio: the iteration bound never assumes a lower inlier ratio than this, so a
             hopeless problem stops after log(1-p)/log(1-min_inlier_ratioˢ) samples instead of the cap.
+        min_num_inliers: the fewest inliers the caller accepts in a model (0: any); the iteration
+            bound never assumes fewer inliers than this either (see the module docstring), also
+            before the first model is found.
     """
 
     max_error: float
@@ -93,6 +126,7 @@ class RansacOptions:
     local_optimization: bool = True
     max_lo_steps: int = 10
     min_inlier_ratio: float = 0.0
+    min_num_inliers: int = 0
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.max_error) and self.max_error > 0):
@@ -104,6 +138,8 @@ class RansacOptions:
                              f"{self.min_iterations}, {self.max_iterations}")
         if not 0.0 <= self.min_inlier_ratio < 1.0:
             raise ValueError(f"RansacOptions.min_inlier_ratio must be in [0, 1), got {self.min_inlier_ratio}")
+        if self.min_num_inliers < 0:
+            raise ValueError(f"RansacOptions.min_num_inliers must be non-negative, got {self.min_num_inliers}")
 
 
 @dataclass
@@ -160,29 +196,51 @@ class MinimalSampler:
 
     Blocks of candidate rows come from one ``Generator.integers`` call and rows with a repeated index
     are rejected, which is many times cheaper per sample than ``Generator.choice`` for the small
-    samples of minimal solvers. Small populations (fewer than 4 × sample_size) use ``choice``.
+    samples of minimal solvers. Small populations (fewer than 4 × sample_size, where most candidate
+    rows would repeat an index) take the first sample_size columns of the argsort of a block of
+    uniform keys instead (a uniformly random ordered subset per row). Samples come one at a time
+    (``sampler()``) or as blocks of rows of the same stream (:meth:`take`, :meth:`give_back`).
     """
 
     def __init__(self, rng: np.random.Generator, num_data: int, sample_size: int, block: int = 64) -> None:
         self.rng, self.num_data, self.sample_size, self.block = rng, num_data, sample_size, block
-        self._rows: list[np.ndarray] = []
+        self._rows = np.zeros((0, sample_size), dtype=np.int64)
+        self._next = 0
 
-    def __call__(self) -> np.ndarray:
+    def _refill(self) -> None:
         if self.num_data < 4 * self.sample_size:
-            return self.rng.choice(self.num_data, self.sample_size, replace=False)
-        while not self._rows:
+            keys = self.rng.random((self.block, self.num_data))
+            self._rows = np.ascontiguousarray(np.argsort(keys, axis=1)[:, :self.sample_size], dtype=np.int64)
+        else:
             candidates = self.rng.integers(0, self.num_data, size=(self.block, self.sample_size))
             ordered = np.sort(candidates, axis=1)
             distinct = np.all(ordered[:, 1:] != ordered[:, :-1], axis=1)
-            self._rows = list(candidates[distinct][::-1])
-        return self._rows.pop()
+            self._rows = np.ascontiguousarray(candidates[distinct], dtype=np.int64)
+        self._next = 0
+
+    def __call__(self) -> np.ndarray:
+        return self.take(1)[0]
+
+    def take(self, count: int) -> np.ndarray:
+        """(k, sample_size) int64 rows, 1 ≤ k ≤ count: the next samples of the stream, at most those
+        already drawn (a new block is drawn only when none is left, as for single samples)."""
+        while self._next >= len(self._rows):
+            self._refill()
+        rows = self._rows[self._next:self._next + max(int(count), 1)]
+        self._next += len(rows)
+        return rows
+
+    def give_back(self, count: int) -> None:
+        """Return the last ``count`` rows of the latest :meth:`take` to the stream (they come next)."""
+        self._next -= int(count)
 
 
 def ransac(estimator: Estimator[ModelT], options: RansacOptions, rng: np.random.Generator) -> RansacResult[ModelT]:
     """Robustly fit a model with LO-MSAC (see the module docstring).
 
     Args:
-        estimator: the model's :class:`Estimator` (a :class:`RefinableEstimator` enables LO).
+        estimator: the model's :class:`Estimator` (a :class:`RefinableEstimator` enables LO; a
+            :class:`SearchingEstimator` runs the sampling loop compiled, with the same result).
         options: thresholds and iteration limits.
         rng: the seeded random generator; the same seed gives the same result.
     Returns:
@@ -197,35 +255,67 @@ def ransac(estimator: Estimator[ModelT], options: RansacOptions, rng: np.random.
                             f"{num_data} data items, fewer than the minimal sample of {sample_size}")
     can_refine = options.local_optimization and callable(getattr(estimator, "refine", None))
     fused_score = getattr(estimator, "score", None)
+    search = getattr(estimator, "search", None)
     t2 = options.max_error**2
+    # the inlier ratio the iteration bound never goes below (module docstring, step 4)
+    ratio_floor = max(options.min_inlier_ratio, min(options.min_num_inliers / num_data, 1.0))
 
     best_model: Any = None
     best_score = math.inf
     best_inliers = 0
     best_residuals: np.ndarray | None = None
-    needed = float(options.max_iterations)
+    needed = (required_iterations(ratio_floor, sample_size, options.confidence) if options.min_num_inliers > 0
+              else float(options.max_iterations))
     draw_sample = MinimalSampler(rng, num_data, sample_size)
+
+    def accept(model: Any, score: float, num_inliers: int, residuals: np.ndarray | None) -> None:
+        """A model that beats the best: local optimisation, then the new best and iteration bound."""
+        nonlocal best_model, best_score, best_inliers, best_residuals, needed
+        if residuals is None:
+            residuals = estimator.residuals(model)
+        if can_refine and num_inliers > sample_size:
+            model, residuals, score, num_inliers = _local_optimization(
+                estimator, model, residuals, score, num_inliers, options)
+        best_model, best_score, best_inliers, best_residuals = model, score, num_inliers, residuals
+        needed = required_iterations(max(best_inliers / num_data, ratio_floor), sample_size, options.confidence)
+
+    def limit() -> int:
+        """Samples the loop ``while iteration < max_iterations and (iteration < min_iterations or
+        iteration < needed)`` draws in all."""
+        bound = options.max_iterations if math.isinf(needed) else min(math.ceil(needed), options.max_iterations)
+        return min(options.max_iterations, max(options.min_iterations, bound))
+
     iteration = 0
-    while iteration < options.max_iterations and (iteration < options.min_iterations or iteration < needed):
-        iteration += 1
-        sample = draw_sample()
-        for model in estimator.fit(sample):
-            if fused_score is not None:
-                score, num_inliers = fused_score(model, options.max_error)
-                if score >= best_score:
-                    continue
-                residuals = estimator.residuals(model)
-            else:
-                residuals = estimator.residuals(model)
-                score, num_inliers = msac_score(residuals, options.max_error)
-                if score >= best_score:
-                    continue
-            if can_refine and num_inliers > sample_size:
-                model, residuals, score, num_inliers = _local_optimization(
-                    estimator, model, residuals, score, num_inliers, options)
-            best_model, best_score, best_inliers, best_residuals = model, score, num_inliers, residuals
-            ratio = max(best_inliers / num_data, options.min_inlier_ratio)
-            needed = required_iterations(ratio, sample_size, options.confidence)
+    if search is not None:
+        while iteration < limit():
+            block = draw_sample.take(limit() - iteration)
+            row, index, stop = 0, 0, len(block)
+            while row < stop:
+                row, index, model, score, num_inliers = search(block[:stop], row, index, best_score,
+                                                               options.max_error)
+                if model is None:
+                    break
+                accept(model, score, num_inliers, None)
+                index += 1  # the rest of this sample's models come next, then the samples still allowed
+                stop = max(row + 1, min(stop, limit() - iteration))
+            iteration += stop
+            draw_sample.give_back(len(block) - stop)
+    else:
+        while iteration < limit():
+            iteration += 1
+            sample = draw_sample()
+            for model in estimator.fit(sample):
+                if fused_score is not None:
+                    score, num_inliers = fused_score(model, options.max_error)
+                    if score >= best_score:
+                        continue
+                    residuals = None
+                else:
+                    residuals = estimator.residuals(model)
+                    score, num_inliers = msac_score(residuals, options.max_error)
+                    if score >= best_score:
+                        continue
+                accept(model, score, num_inliers, residuals)
 
     if best_model is None or best_inliers < sample_size:
         return RansacResult(None, empty, math.inf, iteration,
