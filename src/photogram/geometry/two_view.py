@@ -18,7 +18,6 @@ Two decision rules (``TwoViewGeometryOptions.model_selection``):
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,9 +38,7 @@ class TwoViewGeometryOptions:
 
     Attributes:
         max_error: inlier threshold of E (Sampson, pixels), F (Sampson, pixels) and H (transfer, pixels).
-        min_num_inliers: fewer inliers than this for every model: DEGENERATE. With the two ratios it
-            also bounds each model's RANSAC iterations (:meth:`ransac`): a search stops once the model
-            could no longer change the decision, so a pair that cannot reach it stops early.
+        min_num_inliers: fewer inliers than this for every model: DEGENERATE.
         max_e_f_inlier_ratio: E is chosen when inliers(E) / inliers(F) exceeds this.
         max_h_inlier_ratio: planar or panoramic when inliers(H) / inliers(E or F) exceeds this.
         max_panoramic_translation: a homography whose decomposed translation t/d (in units of the plane
@@ -71,20 +68,10 @@ class TwoViewGeometryOptions:
         if self.model_selection not in ("inlier_ratio", "gric"):
             raise ValueError(f"model_selection must be 'inlier_ratio' or 'gric', got {self.model_selection!r}")
 
-    def ransac(self, min_num_inliers: int | None = None) -> RansacOptions:
-        """The RANSAC options of E, F and H. ``min_num_inliers`` (default :attr:`min_num_inliers`): the
-        fewest inliers with which the model can still change the decision; its search stops once
-        such a model would have been found with the confidence
-        (:class:`~photogram.robust.ransac.RansacOptions` ``min_num_inliers``)."""
+    def ransac(self) -> RansacOptions:
         return RansacOptions(max_error=self.max_error, confidence=self.confidence,
                              min_iterations=self.min_iterations, max_iterations=self.max_iterations,
-                             min_inlier_ratio=self.min_inlier_ratio,
-                             min_num_inliers=self.min_num_inliers if min_num_inliers is None else min_num_inliers)
-
-
-def _more_than(ratio: float, count: int) -> int:
-    """The least integer k with k > ratio · count (the decision rules' strict comparisons)."""
-    return math.floor(ratio * count) + 1
+                             min_inlier_ratio=self.min_inlier_ratio)
 
 
 def ideal_pixels(camera: Camera, pixels: np.ndarray) -> np.ndarray:
@@ -267,28 +254,20 @@ def estimate_two_view_geometry(points1: np.ndarray, points2: np.ndarray, matches
         u1, u2 = ideal_pixels(camera1, x1), ideal_pixels(camera2, x2)
     else:
         u1, u2 = x1, x2
-    minimum = options.min_num_inliers
-    # Each search stops once a model that could still change the decision would have been found:
-    # F decides with at least ``minimum`` inliers; E only with more than max_e_f_inlier_ratio × F's
-    # (and ``minimum``); H (inlier-ratio rule) only with more than max_h_inlier_ratio × the inliers of
-    # the general model chosen, or ``minimum`` when there is none (GRIC weighs H on any support).
-    f_result = estimate_fundamental(u1, u2, options.ransac(), rng, check_degeneracy=False)
+    ransac = options.ransac()
+    f_result = estimate_fundamental(u1, u2, ransac, rng, check_degeneracy=False)
+    h_result = estimate_homography(u1, u2, ransac, rng)
+    e_result = (estimate_relative_pose(x1, x2, camera1, camera2, RelativePoseOptions(ransac=ransac), rng)
+                if calibrated else None)
     num_f = f_result.num_inliers if f_result.success else 0
-    e_minimum = max(minimum, _more_than(options.max_e_f_inlier_ratio, num_f))
-    e_result = (estimate_relative_pose(x1, x2, camera1, camera2, RelativePoseOptions(ransac=options.ransac(e_minimum)),
-                                       rng) if calibrated else None)
-    num_e = e_result.num_inliers if e_result is not None and e_result.success else 0
-    e_wins = calibrated and num_e >= minimum and num_e > options.max_e_f_inlier_ratio * num_f
-    general = num_e if e_wins else (num_f if num_f >= minimum else 0)
-    h_minimum = (_more_than(options.max_h_inlier_ratio, general) if general and options.model_selection != "gric"
-                 else minimum)
-    h_result = estimate_homography(u1, u2, options.ransac(h_minimum), rng)
     num_h = h_result.num_inliers if h_result.success else 0
+    num_e = e_result.num_inliers if e_result is not None and e_result.success else 0
     geometry.num_inliers_E, geometry.num_inliers_F, geometry.num_inliers_H = num_e, num_f, num_h
     geometry.F = f_result.fundamental_matrix
     geometry.H = h_result.H
     if e_result is not None:
         geometry.E = e_result.essential_matrix
+    minimum = options.min_num_inliers
 
     if options.model_selection == "gric":
         use_essential = calibrated and num_e >= minimum and num_e > options.max_e_f_inlier_ratio * num_f
