@@ -13,8 +13,11 @@ instead of registering one image at a time, :func:`global_mapping`
 3. builds the tracks of the kept pairs (:func:`photogram.sfm.tracks.build_tracks`) and chooses the
    longest ones until every image has ``positioning_tracks_per_image`` of them (GLOMAP's track
    selection), whose bearings give camera centres and points jointly
-   (:func:`photogram.sfm.global_positioning.global_positions`, BATA-style loss, random start; with GPS
-   priors the model comes out in their metric frame);
+   (:func:`photogram.sfm.global_positioning.global_positions`, BATA-style loss, random start) from the
+   bearings alone: GPS priors enter at the first adjustment (a robust Sim3 onto them, then their
+   residuals in every adjustment), so the model still comes out in their metric frame; weighing them
+   inside positioning made it converge slowly (the priors barely fix the bilinear scale gauge: 78
+   iterations against 9 on a 200-image survey, for the same final model);
 4. triangulates every track from those poses with the incremental mapper's triangulator, then runs
    ``ba_rounds`` rounds of global bundle adjustment (robust loss) and filtering, retriangulates, and
    adjusts a last time (:class:`photogram.sfm.mapper.IncrementalMapper`'s steps, so both mappers share one
@@ -234,20 +237,14 @@ def _positioning_problem(tracks: Tracks, track_ids: np.ndarray, in_model: np.nda
 
 
 def _position_component(mapper: IncrementalMapper, tracks: Tracks, in_model: np.ndarray, rotations: np.ndarray,
-                        cameras, images, global_options: GlobalMapperOptions, priors):
-    """Camera centres of the model's images by global positioning; sets their poses in ``mapper``."""
+                        cameras, images, global_options: GlobalMapperOptions):
+    """Camera centres of the model's images by global positioning from the bearings; sets their poses in
+    ``mapper`` (the GPS priors enter at its first adjustment)."""
     track_ids = select_positioning_tracks(tracks, in_model, global_options.positioning_tracks_per_image,
                                           global_options.positioning_min_track_length)
     obs_image, obs_point, bearings = _positioning_problem(tracks, track_ids, in_model, rotations, cameras, images)
-    prior_args = {}
-    if priors is not None and len(priors):
-        index = priors.lookup(tracks.image_ids)
-        has = (index >= 0) & in_model
-        if np.count_nonzero(has) >= 3:
-            prior_args = {"prior_images": np.flatnonzero(has), "prior_centres": priors.centers[index[has]],
-                          "prior_covariances": priors.covariances[index[has]]}
     result = global_positions(len(tracks.image_ids), len(track_ids), obs_image, obs_point, bearings,
-                              global_options.positioning, **prior_args)
+                              global_options.positioning)
     for k in np.flatnonzero(in_model & np.all(np.isfinite(result.centres), axis=1)):
         image_id = int(tracks.image_ids[k])
         rotation = rotations[k]
@@ -269,8 +266,8 @@ def global_mapping(cameras: dict[int, Camera], images: dict[int, Image],
         geometries: verified pairs (id1 < id2) with their inlier matches and relative poses.
         options: the shared mapper options (adjustment, triangulation and filtering thresholds, cycle check).
         rng: unused (the steps are seeded by their options); kept for :func:`incremental_mapping`'s signature.
-        position_priors: :class:`photogram.geo.PositionPriors` (GPS, local ENU metres): they enter the
-            positioning and every global adjustment, so the models come out in their frame.
+        position_priors: :class:`photogram.geo.PositionPriors` (GPS, local ENU metres): every global
+            adjustment maps the model onto them and adds their residuals, so the models come out in their frame.
         global_options: :class:`GlobalMapperOptions`.
     Returns:
         (models, largest first; :class:`GlobalMappingReport`).
@@ -335,7 +332,7 @@ def _refine_component(cameras, images, graph, kept, in_model, rotations, options
                           {pair: graph[pair].inlier_matches for pair in kept},
                           pair_weights={pair: graph[pair].num_inliers for pair in kept})
     mapper = IncrementalMapper(cameras, images, tracks, options, pair_rotations({p: graph[p] for p in kept}), priors)
-    positioned = _position_component(mapper, tracks, in_model, rotations, cameras, images, global_options, priors)
+    positioned = _position_component(mapper, tracks, in_model, rotations, cameras, images, global_options)
     report.positioning.append(positioned.to_json())
     report.seconds["positioning"] = report.seconds.get("positioning", 0.0) + time.perf_counter() - tick
     tick = time.perf_counter()
