@@ -189,19 +189,71 @@ def test_position_priors_georeference_a_free_network() -> None:
         problem.add_position_prior(0, np.zeros(3), -np.eye(3))
 
 
-def test_iterative_schur_matches_dense() -> None:
+@pytest.mark.parametrize("solver", ["iterative_schur", "sparse_schur"])
+def test_other_linear_solvers_match_dense(solver: str) -> None:
     results = {}
-    for solver in ("dense_schur", "iterative_schur"):
+    for name in ("dense_schur", solver):
         rng = np.random.default_rng(7)
         scene = random_multi_view_scene(rng, 6, 300, camera=default_camera("SIMPLE_RADIAL"), noise_px=0.5)
         problem = _problem(scene, scene.camera.copy(), 1.0, rng)
         problem.fix_gauge()
         problem.add_position_prior(3, scene.cams_from_world[3].projection_center(), np.eye(3))
-        summary = bundle_adjust(problem, BundleOptions(linear_solver=solver, eta=1e-4, function_tolerance=1e-12,
+        summary = bundle_adjust(problem, BundleOptions(linear_solver=name, eta=1e-4, function_tolerance=1e-12,
                                                        max_iterations=200))
-        results[solver] = (summary.final_cost, problem.points.copy())
-    assert np.isclose(results["dense_schur"][0], results["iterative_schur"][0], rtol=1e-6)
-    assert np.median(np.abs(results["dense_schur"][1] - results["iterative_schur"][1])) < 1e-3
+        results[name] = (summary.final_cost, problem.points.copy())
+    assert np.isclose(results["dense_schur"][0], results[solver][0], rtol=1e-6)
+    assert np.median(np.abs(results["dense_schur"][1] - results[solver][1])) < 1e-3
+
+
+def test_sparse_reduced_camera_system_equals_dense() -> None:
+    """The sparse S (pattern from the structure, priors coupling two poses, a fixed point, a zero weight)
+    holds exactly the dense kernel's entries, and nothing outside its pattern is non-zero in the dense one."""
+    import scipy.sparse
+
+    from photogram.ba.residuals import sorted_by_camera
+    from photogram.ba.schur import point_observation_lists, reduced_camera_system
+    from photogram.ba.solver import _camera_blocks
+    from photogram.ba.sparse_schur import schur_pattern, sparse_reduced_camera_system
+
+    rng = np.random.default_rng(9)
+    scene = random_multi_view_scene(rng, 7, 80, camera=default_camera("SIMPLE_RADIAL"), noise_px=0.5)
+    problem, _ = sorted_by_camera(_problem(scene, scene.camera.copy(), 1.0, rng))
+    problem.fixed_pose[0] = True
+    problem.fixed_points[:5] = True
+    # images see only some of the points (images 0-2 the first half, 4-6 the second), so S has empty blocks
+    half = problem.point_index < problem.num_points // 2
+    keep = ((problem.image_index <= 3) & half) | ((problem.image_index >= 3) & ~half)
+    problem = BundleProblem(problem.cameras, problem.image_camera, problem.rotations, problem.translations,
+                            problem.points, problem.image_index[keep], problem.point_index[keep],
+                            problem.observations[keep], fixed_pose=problem.fixed_pose,
+                            fixed_points=problem.fixed_points)
+    layout = build_layout(problem)
+    lin = linearize(problem, layout, problem.rotations, problem.translations, problem.points,
+                    [problem.cameras[0].params])
+    w = rng.uniform(0.5, 1.0, problem.num_observations)
+    w[3] = 0.0
+    obs_point = layout.point_index[problem.point_index]
+    free = int((layout.point_index >= 0).sum())
+    ptr, obs = point_observation_lists(np.where(obs_point >= 0, obs_point, free), free + 1)
+    ptr = ptr[:free + 1]
+    D = layout.num_camera_params
+    U0 = np.zeros((D, D))
+    a, b = layout.pose_index[2, :3], layout.pose_index[5, :3]  # a prior that couples two poses
+    block = rng.normal(size=(3, 3))
+    U0[np.ix_(a, b)] = block
+    U0[np.ix_(b, a)] = block.T
+    g0 = rng.normal(size=D)
+    dense, rhs, Vinv, g_p, g_c = reduced_camera_system(lin.residuals, w, lin.camera_jacobian, layout.obs_index,
+                                                       lin.point_jacobian, obs_point, ptr, obs, D, free, 1e-3, 1e-6,
+                                                       1e32, U0, g0)
+    pattern = schur_pattern(layout.obs_index, obs_point, ptr, obs, _camera_blocks(layout)[0],
+                            scipy.sparse.csr_matrix(U0))
+    S, rhs2, Vinv2, g_p2, g_c2 = sparse_reduced_camera_system(
+        lin.residuals, w, lin.camera_jacobian, layout.obs_index, lin.point_jacobian, obs_point, ptr, obs, D, free,
+        1e-3, 1e-6, 1e32, scipy.sparse.csr_matrix(U0), g0, pattern)
+    assert pattern.nnz < D * D  # some blocks are structurally empty
+    assert np.allclose(S.toarray(), dense, rtol=1e-10, atol=1e-10 * np.abs(dense).max())
+    assert np.allclose(rhs2, rhs) and np.allclose(Vinv2, Vinv) and np.allclose(g_p2, g_p) and np.allclose(g_c2, g_c)
 
 
 def test_schur_matvec_equals_dense_reduced_system() -> None:

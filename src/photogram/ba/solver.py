@@ -36,11 +36,14 @@ from photogram.ba.schur import (
     schur_matvec,
     schur_rhs,
 )
+from photogram.ba.sparse_schur import SchurPattern, schur_pattern, sparse_reduced_camera_system, sparse_schur_solve
 from photogram.geometry.rotation import so3_exp
 from photogram.optim.trust_region import IterationLog, TrustRegionOptions, TrustRegionResult, minimize
 from photogram.robust.losses import RobustLoss
 
 logger = logging.getLogger(__name__)
+
+LINEAR_SOLVERS = ("auto", "dense_schur", "sparse_schur", "iterative_schur")
 
 
 @dataclass(frozen=True)
@@ -54,9 +57,11 @@ class BundleOptions(TrustRegionOptions):
         loss: robust loss on each observation's squared pixel residual (scale in pixels).
         prior_loss: robust loss on each prior's squared Mahalanobis distance (scale in sigmas).
         min_diagonal, max_diagonal: the clamp of the diagonal of JᵀJ that damps the normal equations.
-        linear_solver: "dense_schur" (Cholesky of the reduced camera system), "iterative_schur"
-            (conjugate gradients on the implicit reduced system with the Schur–Jacobi preconditioner,
-            never forming it), or "auto": dense up to SINGLE_THREAD_BLAS_BELOW camera parameters.
+        linear_solver: "dense_schur" (Cholesky of the dense reduced camera system), "sparse_schur" (the
+            reduced camera system in its block-sparse pattern, SuperLU: :mod:`photogram.ba.sparse_schur`),
+            "iterative_schur" (conjugate gradients on the implicit reduced system with the Schur–Jacobi
+            preconditioner, never forming it), or "auto": dense below SINGLE_THREAD_BLAS_BELOW camera-side
+            parameters, sparse below ITERATIVE_SCHUR_FROM, iterative beyond.
         max_linear_iterations, eta: conjugate-gradient limits (stop at ‖residual‖ ≤ eta ‖rhs‖, as
             Ceres's forcing sequence).
         verbose (of the trust region): log one line per evaluated step (logger ``photogram.ba.solver``,
@@ -262,6 +267,9 @@ def bundle_adjust(problem: BundleProblem, options: BundleOptions | None = None) 
 
 
 SINGLE_THREAD_BLAS_BELOW = 3000
+# "auto": the dense reduced camera system below SINGLE_THREAD_BLAS_BELOW camera-side parameters, the
+# sparse one (SuperLU) up to this many, conjugate gradients beyond (about 10 000 images)
+ITERATIVE_SCHUR_FROM = 60000
 
 
 @dataclass
@@ -281,9 +289,8 @@ class _MetricBundle:
     (:class:`~photogram.optim.trust_region.TrustRegionProblem`, states :class:`_State`)."""
 
     def __init__(self, problem: BundleProblem, layout: ParameterLayout, options: BundleOptions) -> None:
-        if options.linear_solver not in ("auto", "dense_schur", "iterative_schur"):
-            raise ValueError(f"unknown linear_solver {options.linear_solver!r}; use auto, dense_schur or "
-                             "iterative_schur")
+        if options.linear_solver not in LINEAR_SOLVERS:
+            raise ValueError(f"unknown linear_solver {options.linear_solver!r}; use {', '.join(LINEAR_SOLVERS)}")
         self.problem, self.layout, self.options = problem, layout, options
         self.free_points = layout.point_index >= 0
         self.num_free_points = int(self.free_points.sum())
@@ -292,9 +299,14 @@ class _MetricBundle:
             np.where(self.obs_point >= 0, self.obs_point, self.num_free_points), self.num_free_points + 1)
         self.point_ptr = point_ptr[:self.num_free_points + 1]
         self.priors = _Priors(problem, layout, options.prior_loss)
-        self.iterative = options.linear_solver == "iterative_schur" or (
-            options.linear_solver == "auto" and layout.num_camera_params >= SINGLE_THREAD_BLAS_BELOW)
-        self.blocks = _camera_blocks(layout) if self.iterative else None
+        self.solver = options.linear_solver
+        if self.solver == "auto":
+            D = layout.num_camera_params
+            self.solver = ("dense_schur" if D < SINGLE_THREAD_BLAS_BELOW
+                           else "sparse_schur" if D < ITERATIVE_SCHUR_FROM else "iterative_schur")
+        self.iterative = self.solver == "iterative_schur"
+        self.blocks = _camera_blocks(layout) if self.solver != "dense_schur" else None
+        self.pattern: SchurPattern | None = None  # sparse_schur: found at the first system (priors included)
 
     def linearize(self, state: _State) -> _Linearized:
         lin = linearize(self.problem, self.layout, state.rotations, state.translations, state.points,
@@ -315,6 +327,15 @@ class _MetricBundle:
                 layout.num_camera_params, self.num_free_points, 1.0 / radius, options.min_diagonal,
                 options.max_diagonal, U0.diagonal(), g0)
             return SchurSystem(Vinv, g_p, g_c, damping=damping, U0=U0)
+        if self.solver == "sparse_schur":
+            if self.pattern is None:
+                self.pattern = schur_pattern(layout.obs_index, self.obs_point, self.point_ptr, self.point_obs,
+                                             self.blocks[0], U0)
+            S, rhs, Vinv, g_p, g_c = sparse_reduced_camera_system(
+                lin.residuals, at.weights, lin.camera_jacobian, layout.obs_index, lin.point_jacobian, self.obs_point,
+                self.point_ptr, self.point_obs, layout.num_camera_params, self.num_free_points, 1.0 / radius,
+                options.min_diagonal, options.max_diagonal, U0, g0, self.pattern)
+            return SchurSystem(Vinv, g_p, g_c, S=S, rhs=rhs)
         S, rhs, Vinv, g_p, g_c = reduced_camera_system(
             lin.residuals, at.weights, lin.camera_jacobian, layout.obs_index, lin.point_jacobian, self.obs_point,
             self.point_ptr, self.point_obs, layout.num_camera_params, self.num_free_points, 1.0 / radius,
@@ -326,6 +347,8 @@ class _MetricBundle:
         if self.iterative:
             delta_cam = _iterative_schur_step(lin, at.weights, layout, self.obs_point, system.Vinv, system.g_p,
                                               system.g_c, system.damping, system.U0, self.blocks, self.options)
+        elif self.solver == "sparse_schur":
+            delta_cam = sparse_schur_solve(system.S, system.rhs)
         else:
             delta_cam = dense_schur_solve(system.S, system.rhs)
         if delta_cam is None:

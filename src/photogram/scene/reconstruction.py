@@ -18,6 +18,16 @@ from photogram.geometry.rigid import Rigid3
 INVALID_POINT3D_ID = -1
 
 
+
+def rows_by_group(keys: np.ndarray, num_groups: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rows grouped by an integer key in [0, num_groups): group k is ``order[bounds[k]:bounds[k + 1]]``
+    (rows in their original order within a group). One sort, instead of a mask per group, which costs
+    groups x rows (800 images x 200 000 observations per call on a survey)."""
+    keys = np.asarray(keys, dtype=np.int64)
+    order = np.argsort(keys, kind="stable")
+    bounds = np.searchsorted(keys[order], np.arange(num_groups + 1))
+    return order, bounds
+
 @dataclass
 class Image:
     """One image.
@@ -213,11 +223,12 @@ class Reconstruction:
         a = self.to_arrays()
         sums = np.zeros((len(a.points), 3))
         counts = np.zeros(len(a.points))
+        order, bounds = rows_by_group(a.obs_image, len(a.image_ids))
         for k, image_id in enumerate(a.image_ids):
             pixels = images.get(int(image_id))
             if pixels is None:
                 continue
-            sel = np.flatnonzero(a.obs_image == k)
+            sel = order[bounds[k]:bounds[k + 1]]
             img = pixels if pixels.ndim == 3 else np.repeat(pixels[:, :, None], 3, axis=2)
             img = img[:, :, :3]
             if img.dtype != np.uint8:
@@ -259,8 +270,9 @@ class Reconstruction:
         if len(track_images) and (np.any(obs_image >= len(image_ids)) or np.any(image_ids[obs_image] != track_images)):
             raise ValueError("to_arrays: a point is observed by an unregistered image")
         observations = np.empty((len(track_images), 2))
+        order, bounds = rows_by_group(obs_image, len(images))
         for k, im in enumerate(images):  # a loop over images, not observations
-            sel = obs_image == k
+            sel = order[bounds[k]:bounds[k + 1]]
             observations[sel] = im.keypoints[track_idx[sel]]
         return ReconstructionArrays(camera_ids, [self.cameras[int(c)] for c in camera_ids], image_ids,
                                     np.array([camera_index[im.camera_id] for im in images], dtype=np.int64),

@@ -31,7 +31,11 @@ from photogram.sfm.tracks import Tracks
 
 __all__ = ["NewPoints", "complete_tracks", "filter_points", "max_track_angles", "triangulate_tracks"]
 
-_TRIANGULATION_CHUNK = 64  # tracks triangulated together: the angle test is (N, V, V) per chunk
+_TRIANGULATION_CHUNK = 64  # at most this many tracks of one batch triangulated together without chunking
+# tracks triangulated together: the dense observation arrays are (N, V) and the angle test (N, V, V), so a
+# batch is cut into chunks of tracks that share few views (sorted by their first image) with N V² bounded
+_MAX_CHUNK_TRACKS = 4096
+_CHUNK_BUDGET = 2_000_000
 
 
 @dataclass
@@ -69,9 +73,9 @@ def triangulate_tracks(rec: Reconstruction, tracks: Tracks, track_ids: np.ndarra
         the points that passed, with their kept observations.
     """
     track_ids = np.asarray(track_ids, dtype=np.int64)
-    if track_ids.size > _TRIANGULATION_CHUNK:  # bounded memory
-        parts = [triangulate_tracks(rec, tracks, track_ids[s:s + _TRIANGULATION_CHUNK], max_reproj_error_px,
-                                    min_angle_deg) for s in range(0, track_ids.size, _TRIANGULATION_CHUNK)]
+    if track_ids.size > _TRIANGULATION_CHUNK:  # bounded memory, few views per chunk
+        parts = [_triangulate_chunk(rec, tracks, chunk, max_reproj_error_px, min_angle_deg)
+                 for chunk in _view_local_chunks(rec, tracks, track_ids)]
         parts = [p for p in parts if len(p)]
         if not parts:
             return _empty_points()
@@ -79,6 +83,12 @@ def triangulate_tracks(rec: Reconstruction, tracks: Tracks, track_ids: np.ndarra
         return NewPoints(np.concatenate([p.track_ids for p in parts]), np.concatenate([p.xyz for p in parts]),
                          np.concatenate([[0]] + [p.ptr[1:] + o for p, o in zip(parts, offsets[:-1], strict=True)]),
                          np.concatenate([p.image_ids for p in parts]), np.concatenate([p.keypoints for p in parts]))
+    return _triangulate_chunk(rec, tracks, track_ids, max_reproj_error_px, min_angle_deg)
+
+
+def _triangulate_chunk(rec: Reconstruction, tracks: Tracks, track_ids: np.ndarray, max_reproj_error_px: float,
+                       min_angle_deg: float) -> NewPoints:
+    """:func:`triangulate_tracks` on one chunk, with dense (N, V) observation arrays."""
     if track_ids.size == 0:
         return _empty_points()
     registered = np.array(rec.registered_image_ids(), dtype=np.int64)
@@ -143,6 +153,41 @@ def triangulate_tracks(rec: Reconstruction, tracks: Tracks, track_ids: np.ndarra
     r, v = np.nonzero(obs)
     return NewPoints(track_ids[rows], X[rows], np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
                      registered[v], keypoint_of[rows][r, v])
+
+
+def _view_local_chunks(rec: Reconstruction, tracks: Tracks, track_ids: np.ndarray) -> list[np.ndarray]:
+    """The tracks in chunks for :func:`triangulate_tracks`: sorted by the first registered image that sees
+    them (neighbouring tracks then share their views), then cut so that each chunk's N tracks and V
+    registered views keep N V² within ``_CHUNK_BUDGET`` (and N ≤ ``_MAX_CHUNK_TRACKS``; at least
+    ``_TRIANGULATION_CHUNK`` unless one chunk is what is left). On a survey of hundreds of images this
+    makes a few hundred chunks of about a hundred views instead of thousands of 64-track chunks that each
+    span the whole model."""
+    registered = np.zeros(len(tracks.image_ids), dtype=bool)
+    index = {int(i): k for k, i in enumerate(tracks.image_ids)}
+    for image_id in rec.registered_image_ids():
+        if int(image_id) in index:
+            registered[index[int(image_id)]] = True
+    starts, stops = tracks.track_ptr[track_ids], tracks.track_ptr[track_ids + 1]
+    lengths = stops - starts
+    image_index, _ = tracks.split(tracks.track_nodes[np.repeat(starts, lengths) + _ranges(lengths)])
+    views = np.where(registered[image_index], image_index, len(registered))
+    first = np.full(len(track_ids), len(registered), dtype=np.int64)
+    np.minimum.at(first, np.repeat(np.arange(len(track_ids)), lengths), views)
+    order = np.argsort(first, kind="stable")
+    offsets = np.concatenate([[0], np.cumsum(lengths)])
+    chunks, start = [], 0
+    while start < len(order):
+        size = min(_MAX_CHUNK_TRACKS, len(order) - start)
+        while True:
+            rows = order[start:start + size]
+            seen = np.concatenate([views[offsets[r]:offsets[r + 1]] for r in rows])
+            num_views = len(np.unique(seen[seen < len(registered)]))
+            if size <= _TRIANGULATION_CHUNK or size * num_views**2 <= _CHUNK_BUDGET:
+                break
+            size = max(_TRIANGULATION_CHUNK, size // 2)
+        chunks.append(track_ids[np.sort(rows)])
+        start += size
+    return chunks
 
 
 def _ranges(lengths: np.ndarray) -> np.ndarray:
