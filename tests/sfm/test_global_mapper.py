@@ -70,6 +70,21 @@ def test_a_wrong_pair_is_removed_from_the_view_graph_and_reported() -> None:
     assert len(models) == 1 and len(models[0].registered_image_ids()) == 8
 
 
+def test_an_image_with_only_weak_pairs_is_registered_by_pnp_after_the_global_solve() -> None:
+    """Image 8's pairs keep 25 inliers each, under the view graph's 30: it is not in rotation averaging or
+    positioning, and is registered afterwards by PnP on the points those weak pairs see, as accurately."""
+    scene, cameras, images, geometries = _synthetic_inputs(2, num_views=8)
+    for pair, g in geometries.items():
+        if 8 in pair:
+            g.inlier_matches = g.inlier_matches[:25]
+    models, report = global_mapping(cameras, images, geometries, OPTIONS)
+    assert len(models) == 1 and not report.unregistered_reasons
+    assert 8 in models[0].registered_image_ids() and len(models[0].registered_image_ids()) == 8
+    assert models[0].images[8].num_points3d >= 15
+    assert _centre_rmse(models[0], scene) < 0.02
+    assert report.seconds["left-out images"] >= 0.0
+
+
 def test_positioning_tracks_are_the_longest_until_each_image_has_enough() -> None:
     # tracks: 0 = images {0,1,2}, 1 = {0,1}, 2 = {1,2}, 3 = {2,3}
     matches = {(1, 2): np.array([[0, 0], [1, 1]]), (2, 3): np.array([[0, 0], [2, 1]]), (3, 4): np.array([[2, 0]])}

@@ -22,7 +22,10 @@ instead of registering one image at a time, :func:`global_mapping`
    ``ba_rounds`` rounds of global bundle adjustment (robust loss) and filtering, retriangulates, and
    adjusts a last time (:class:`photogram.sfm.mapper.IncrementalMapper`'s steps, so both mappers share one
    triangulator, one adjuster and one filter);
-5. gives one model per component of at least ``min_model_images`` images, largest first.
+5. gives one model per component of at least ``min_model_images`` images, largest first;
+6. offers the images no model holds to the models by PnP on the points their verified pairs see, weak
+   pairs included (as the incremental mapper registers a view with only 15-30 correct correspondences
+   when its pairs confirm the pose), with a local adjustment each.
 
 :func:`global_mapping` has :func:`photogram.sfm.incremental.incremental_mapping`'s signature and returns
 its report type, extended by :class:`GlobalMappingReport` (rotation residuals, removed pairs,
@@ -265,14 +268,13 @@ def global_mapping(cameras: dict[int, Camera], images: dict[int, Image],
         images: image id -> :class:`Image` with keypoints (poses ignored).
         geometries: verified pairs (id1 < id2) with their inlier matches and relative poses.
         options: the shared mapper options (adjustment, triangulation and filtering thresholds, cycle check).
-        rng: unused (the steps are seeded by their options); kept for :func:`incremental_mapping`'s signature.
+        rng: the PnP RANSAC of the images left out of the view graph's models (default: seeded with 0).
         position_priors: :class:`photogram.geo.PositionPriors` (GPS, local ENU metres): every global
             adjustment maps the model onto them and adds their residuals, so the models come out in their frame.
         global_options: :class:`GlobalMapperOptions`.
     Returns:
         (models, largest first; :class:`GlobalMappingReport`).
     """
-    del rng
     options = options or MapperOptions()
     global_options = global_options or GlobalMapperOptions()
     report = GlobalMappingReport()
@@ -313,6 +315,12 @@ def global_mapping(cameras: dict[int, Camera], images: dict[int, Image],
             remaining = [p for p in remaining if not (in_model[index_of[p[0]]] or in_model[index_of[p[1]]])]
 
     models.sort(key=lambda m: -len(m.rec.registered_image_ids()))
+    tick = time.perf_counter()
+    pnp_rng = rng if rng is not None else np.random.default_rng(0)
+    added = _add_left_out_images(models, images, geometries, report, options, pnp_rng)
+    if added:
+        logger.info("global mapping: %d images left out of the view graph's models registered by PnP", added)
+    report.seconds["left-out images"] = time.perf_counter() - tick
     recs = [m.rec for m in models]
     for k, (mapper, rec) in enumerate(zip(models, recs, strict=True)):
         for image_id in rec.registered_image_ids():
@@ -353,6 +361,59 @@ def _refine_component(cameras, images, graph, kept, in_model, rotations, options
         time.perf_counter() - tick
     logger.info("global mapping: model of %d images, %d points", len(mapper.order), len(mapper.rec.points3d))
     return mapper
+
+
+def _add_left_out_images(models: list[IncrementalMapper], images, geometries, report: GlobalMappingReport,
+                         options: MapperOptions, rng: np.random.Generator) -> int:
+    """Register the images that no model holds, as the incremental mapper would, by PnP RANSAC on the
+    points that their verified pairs see, including the pairs too weak for the view graph (fewer than
+    ``min_pair_inliers`` inliers: a view at the end of a strip, or of feature-poor structure, may have
+    only such pairs) but not those the cycle or rotation checks removed. The pose must be strong, or weak
+    and confirmed by its pairs' relative rotations (:meth:`IncrementalMapper.register`); it is then
+    adjusted locally with its neighbours and kept when enough observations survive. Models are offered the
+    images largest first, again until none registers (a new image may bring in the next). The points of
+    the global solve are not re-triangulated, so the weak pairs cannot disturb them. Returns how many
+    images were registered."""
+    pairs_of: dict[int, list[tuple[int, TwoViewGeometry, bool]]] = {}
+    for (a, b), g in geometries.items():
+        if g.num_inliers and (a, b) not in report.removed_pairs:
+            pairs_of.setdefault(a, []).append((b, g, True))
+            pairs_of.setdefault(b, []).append((a, g, False))
+    rotations = pair_rotations({p: g for p, g in geometries.items() if p not in report.removed_pairs})
+    held = {i for m in models for i in m.order}
+    added = 0
+    for mapper in models:
+        progress = True
+        while progress:
+            progress = False
+            in_model = set(mapper.order)
+            for image_id in sorted(i for i in pairs_of if i not in held):
+                if mapper.deregistered.get(image_id, 0) >= options.max_deregistrations:
+                    continue
+                visible = np.full(len(images[image_id].keypoints), -1, dtype=np.int64)
+                for other, g, first in pairs_of[image_id]:
+                    if other not in in_model:
+                        continue
+                    mine, theirs = (g.inlier_matches[:, 0], g.inlier_matches[:, 1]) if first else \
+                        (g.inlier_matches[:, 1], g.inlier_matches[:, 0])
+                    pids = mapper.rec.images[other].point3d_ids[theirs]
+                    free = (pids >= 0) & (visible[mine] < 0)
+                    visible[mine[free]] = pids[free]
+                if int((visible >= 0).sum()) < options.abs_pose_min_num_inliers_weak:
+                    continue
+                mapper.pair_rotations[image_id] = rotations.get(image_id, [])
+                if not mapper.register(image_id, rng, visible=visible).success:
+                    continue
+                mapper.adjust_local(image_id)
+                observations = mapper.rec.images[image_id].num_points3d
+                if observations < options.abs_pose_min_num_inliers_weak:
+                    mapper.deregister(image_id, f"only {observations} of its observations survived the adjustment")
+                    continue
+                held.add(image_id)
+                in_model.add(image_id)
+                added += 1
+                progress = True
+    return added
 
 
 def _explain_unregistered(images, geometries, graph, models: list[IncrementalMapper], report: GlobalMappingReport):

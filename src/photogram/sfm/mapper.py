@@ -271,8 +271,10 @@ class IncrementalMapper:
         agreeing = sum(a <= self.options.abs_pose_max_pair_rotation_deg for a in angles)
         return float(min(angles)), int(agreeing), len(angles)
 
-    def register(self, image_id: int, rng: np.random.Generator) -> RegistrationAttempt:
-        """Register the image by PnP RANSAC on its visible points, and link the inliers.
+    def register(self, image_id: int, rng: np.random.Generator, visible: np.ndarray | None = None
+                 ) -> RegistrationAttempt:
+        """Register the image by PnP RANSAC on its visible points (``visible``: (N,) 3D point id per
+        keypoint, −1 for none, instead of those its tracks see), and link the inliers.
 
         A pose is accepted when it is strong (at least ``abs_pose_min_num_inliers`` inliers and
         ``abs_pose_min_inlier_ratio`` of the correspondences) and, when weakly supported (fewer than
@@ -286,7 +288,7 @@ class IncrementalMapper:
         options = self.options
         image = self.rec.images[image_id]
         camera = self.rec.cameras[image.camera_id]
-        pids = self.visible_points(image_id)
+        pids = self.visible_points(image_id) if visible is None else np.asarray(visible, dtype=np.int64)
         keypoints = np.flatnonzero(pids >= 0)
         attempt = RegistrationAttempt(image_id, False, correspondences=len(keypoints))
         if len(keypoints) < min(options.abs_pose_min_num_inliers, options.abs_pose_min_num_inliers_weak):
