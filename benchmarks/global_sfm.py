@@ -7,7 +7,8 @@ on a copy of that database: photogram's incremental mapper, photogram's global m
 global mapper (intrinsics fixed, 2 threads, seed 0). Registered images, the median relative rotation
 error and the camera-centre RMSE after a Sim3 to the ground truth, and the mapping time are printed
 per data set. The synthetic surveys of ``benchmarks/scaling.py`` (N images, ``gps:6`` pairs, GPS
-priors) add the mapping time at scale and the georeferenced centre error (no alignment to the truth).
+priors) add the mapping time at scale and the georeferenced centre error (no alignment to the truth),
+beside the error a perfect model would have on the same GPS fixes (``georef_floor_m``).
 
 Data: strecha-fountain-P11, strecha-Herz-Jesu-P8, middlebury-templeRing-subset (ground truth), and
 rbe549-unity-hall (K only: registered and time); synthetic surveys at ``--sizes`` (default 50,200,800; the
@@ -17,7 +18,7 @@ Workspaces are kept under ``--work`` and reused (a second run only maps again).
 Run: ``python benchmarks/global_sfm.py [--work DIR] [--datasets a,b] [--sizes 200,800]``; the last line is
 ``RESULT fountain_rre_deg=… fountain_centre_mm=… temple_rre_deg=… colmap_global_temple_rre_deg=…
 mapping_time_ratio_vs_incremental_n800=… mapping_time_ratio_vs_colmap_global=… georef_centre_error_m_n800=…
-mapping_time_exponent_global=…``
+georef_floor_m_n800=… mapping_time_exponent_global=…``
 (``mapping_time_ratio_vs_colmap_global``: photogram global / pycolmap global, summed over every row where
 both ran).
 """
@@ -84,7 +85,28 @@ def _child_survey(n: str, ws: str) -> dict:
         config = PipelineConfig(matching=MatchConfig(pairs=f"gps:{K_NEIGHBOURS}", num_workers=2),
                                 mapping=MappingConfig(intrinsics="exif"))
         report = run_matching(workspace, config)
-    return {"pairs": report.processed + report.skipped}
+        floor = _georef_floor(int(n), workspace.db)
+    return {"pairs": report.processed + report.skipped, "georef_floor_m": floor}
+
+
+def _georef_floor(n: int, db) -> float:
+    """The georeferenced centre error (RMS, m) of a perfect model: the true camera centres mapped onto the
+    survey's noisy GPS fixes by the least-squares similarity. No mapper can do better on average than
+    the datum these fixes define (its tilt is set by the vertical GPS noise alone)."""
+    import numpy as np
+
+    from photogram.geo import read_position_priors
+    from photogram.geometry.rigid import umeyama
+    from photogram.scene.aerial import SurveyOptions, make_survey
+
+    survey, _ = make_survey(SurveyOptions(num_images=n, seed=n))
+    priors = read_position_priors(db)
+    names = db.images()
+    index = [survey.names.index(names[int(i)].name) for i in priors.image_ids]
+    gps = survey.frame().enu_from_wgs84(priors.frame.wgs84_from_enu(priors.centers))
+    truth = survey.true_centres[index]
+    fitted = umeyama(truth, gps).apply(truth)
+    return float(np.sqrt(np.mean(np.sum((fitted - truth) ** 2, axis=1))))
 
 
 def _child_map(mapper: str, ws: str, images: str, camera: str, survey: str) -> dict:
@@ -241,6 +263,8 @@ def _print_row(label: str, row: dict) -> None:
             text += f"  rel. rotation median {r['rre_deg']:.4f} deg  centre RMSE {r['centre_rmse'] * 1e3:.2f} mm"
         if "georef_centre_error_m" in r:
             text += f"  georeferenced centre error {r['georef_centre_error_m']:.3f} m"
+            if "georef_floor_m" in row:
+                text += f" (a perfect model on these GPS fixes: {row['georef_floor_m']:.3f} m)"
         if "eval_error" in r:
             text += f"  (not evaluated: {r['eval_error']})"
         print(text + f"  mapping {r['seconds']:.1f} s", flush=True)
@@ -300,6 +324,7 @@ def main() -> int:
           f"mapping_time_ratio_vs_incremental_n800={ratio_incremental:.3f} "
           f"mapping_time_ratio_vs_colmap_global={ratio_colmap:.3f} "
           f"georef_centre_error_m_n800={get('n800', 'global', 'georef_centre_error_m')} "
+          f"georef_floor_m_n800={rows.get('n800', {}).get('georef_floor_m', float('nan')):.4f} "
           f"mapping_time_exponent_global={exponents.get('global', float('nan')):.3f}")
     return 0
 
