@@ -50,6 +50,32 @@ def _inv3(A: np.ndarray) -> np.ndarray:
     return out
 
 
+@njit(cache=True, inline="always")
+def point_schur_terms(p: int, start: int, k: int, point_obs: np.ndarray, weights: np.ndarray, J_cam: np.ndarray,
+                      J_pt: np.ndarray, cam_index: np.ndarray, Vinv: np.ndarray, g_p: np.ndarray, Wm: np.ndarray,
+                      Y: np.ndarray, rhs: np.ndarray) -> None:
+    """One point's part of the Schur complement: for its k observations point_obs[start:start+k],
+    Wm[q] = w J_cᵀ J_p (L, 3) and Y[q] = Wm[q] V⁻¹, and rhs −= Y g_p (the S −= Y Wmᵀ sums are the caller's,
+    dense or sparse)."""
+    L = J_cam.shape[2]
+    Vi = Vinv[p]
+    for q in range(k):
+        m = point_obs[start + q]
+        w = weights[m]
+        for a in range(L):
+            for b in range(3):
+                Wm[q, a, b] = w * (J_cam[m, 0, a] * J_pt[m, 0, b] + J_cam[m, 1, a] * J_pt[m, 1, b])
+        for a in range(L):
+            for b in range(3):
+                Y[q, a, b] = Wm[q, a, 0] * Vi[0, b] + Wm[q, a, 1] * Vi[1, b] + Wm[q, a, 2] * Vi[2, b]
+        if w == 0.0:
+            continue
+        for a in range(L):
+            ia = cam_index[m, a]
+            if ia >= 0:
+                rhs[ia] -= Y[q, a, 0] * g_p[p, 0] + Y[q, a, 1] * g_p[p, 1] + Y[q, a, 2] * g_p[p, 2]
+
+
 @njit(cache=True)
 def reduced_camera_system(residuals: np.ndarray, weights: np.ndarray, J_cam: np.ndarray, cam_index: np.ndarray,
                           J_pt: np.ndarray, obs_point: np.ndarray, point_ptr: np.ndarray, point_obs: np.ndarray,
@@ -103,25 +129,11 @@ def reduced_camera_system(residuals: np.ndarray, weights: np.ndarray, J_cam: np.
         if k > Y.shape[0]:
             Y = np.empty((k, L, 3))
             Wm = np.empty((k, L, 3))
-        Vi = Vinv[p]
-        for q in range(k):
-            m = point_obs[start + q]
-            w = weights[m]
-            for a in range(L):
-                for b in range(3):
-                    Wm[q, a, b] = w * (J_cam[m, 0, a] * J_pt[m, 0, b] + J_cam[m, 1, a] * J_pt[m, 1, b])
-            for a in range(L):
-                for b in range(3):
-                    Y[q, a, b] = Wm[q, a, 0] * Vi[0, b] + Wm[q, a, 1] * Vi[1, b] + Wm[q, a, 2] * Vi[2, b]
+        point_schur_terms(p, start, k, point_obs, weights, J_cam, J_pt, cam_index, Vinv, g_p, Wm, Y, rhs)
         for q in range(k):
             mq = point_obs[start + q]
             if weights[mq] == 0.0:
                 continue
-            for a in range(L):
-                ia = cam_index[mq, a]
-                if ia < 0:
-                    continue
-                rhs[ia] -= Y[q, a, 0] * g_p[p, 0] + Y[q, a, 1] * g_p[p, 1] + Y[q, a, 2] * g_p[p, 2]
             # S is symmetric: each pair (q, s ≥ q) once, its transpose mirrored
             for s in range(q, k):
                 ms = point_obs[start + s]

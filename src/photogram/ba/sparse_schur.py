@@ -26,7 +26,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 from numba import njit
 
-from photogram.ba.schur import point_blocks
+from photogram.ba.schur import point_blocks, point_schur_terms
 
 
 @dataclass(frozen=True)
@@ -60,25 +60,37 @@ class SchurPattern:
         return len(self.indices)
 
 
+@njit(cache=True, inline="always")
+def _distinct_nodes(p: int, point_ptr: np.ndarray, point_obs: np.ndarray, cam_index: np.ndarray, node_of: np.ndarray,
+                    stamp: np.ndarray, nodes: np.ndarray) -> int:
+    """The distinct camera-side nodes of point p's observations into nodes[:u] (in first-seen order); returns
+    u. ``stamp`` (K,) marks the nodes seen for p (initially −1, never reset: p differs for each point)."""
+    u = 0
+    for q in range(point_ptr[p], point_ptr[p + 1]):
+        m = point_obs[q]
+        for a in range(cam_index.shape[1]):
+            i = cam_index[m, a]
+            if i >= 0 and stamp[node_of[i]] != p:
+                stamp[node_of[i]] = p
+                nodes[u] = node_of[i]
+                u += 1
+    return u
+
+
 @njit(cache=True)
 def _node_pairs(cam_index: np.ndarray, node_of: np.ndarray, obs_point: np.ndarray, point_ptr: np.ndarray,
                 point_obs: np.ndarray, num_nodes: int) -> np.ndarray:
     """Codes a·K + b (a ≤ b) of the node pairs that some point couples (with repeats)."""
     M, L = cam_index.shape
-    stamp = np.full(num_nodes, -1, dtype=np.int64)
-    nodes = np.empty(L * 64, dtype=np.int64)
     num_points = len(point_ptr) - 1
-    # pass 1: count
+    max_k = 0
+    for p in range(num_points):
+        max_k = max(max_k, point_ptr[p + 1] - point_ptr[p])
+    nodes = np.empty(max(1, max_k * L), dtype=np.int64)
+    stamp = np.full(num_nodes, -1, dtype=np.int64)
     total = 0
     for p in range(num_points):
-        u = 0
-        for q in range(point_ptr[p], point_ptr[p + 1]):
-            m = point_obs[q]
-            for a in range(L):
-                i = cam_index[m, a]
-                if i >= 0 and stamp[node_of[i]] != p:
-                    stamp[node_of[i]] = p
-                    u += 1
+        u = _distinct_nodes(p, point_ptr, point_obs, cam_index, node_of, stamp, nodes)
         total += u * (u + 1) // 2
     for m in range(M):
         if obs_point[m] < 0:
@@ -87,19 +99,7 @@ def _node_pairs(cam_index: np.ndarray, node_of: np.ndarray, obs_point: np.ndarra
     stamp[:] = -1
     n = 0
     for p in range(num_points):
-        u = 0
-        for q in range(point_ptr[p], point_ptr[p + 1]):
-            m = point_obs[q]
-            for a in range(L):
-                i = cam_index[m, a]
-                if i >= 0 and stamp[node_of[i]] != p:
-                    stamp[node_of[i]] = p
-                    if u == len(nodes):
-                        grown = np.empty(2 * len(nodes), dtype=np.int64)
-                        grown[:u] = nodes[:u]
-                        nodes = grown
-                    nodes[u] = node_of[i]
-                    u += 1
+        u = _distinct_nodes(p, point_ptr, point_obs, cam_index, node_of, stamp, nodes)
         for x in range(u):
             for y in range(x, u):
                 a, b = min(nodes[x], nodes[y]), max(nodes[x], nodes[y])
@@ -175,41 +175,29 @@ def _point_tables(cam_index: np.ndarray, node_of: np.ndarray, point_ptr: np.ndar
     """(table_ptr, block_table, obs_local) of :class:`SchurPattern`."""
     M, L = cam_index.shape
     P = len(point_ptr) - 1
-    obs_local = np.full((M, L), -1, dtype=np.int32)
-    stamp = np.full(num_nodes, -1, dtype=np.int64)
-    local = np.zeros(num_nodes, dtype=np.int64)
-    counts = np.zeros(P, dtype=np.int64)
+    max_k = 0
     for p in range(P):
-        u = 0
-        for q in range(point_ptr[p], point_ptr[p + 1]):
-            m = point_obs[q]
-            for a in range(L):
-                i = cam_index[m, a]
-                if i >= 0 and stamp[node_of[i]] != p:
-                    stamp[node_of[i]] = p
-                    u += 1
-        counts[p] = u
+        max_k = max(max_k, point_ptr[p + 1] - point_ptr[p])
+    nodes = np.empty(max(1, max_k * L), dtype=np.int64)
+    stamp = np.full(num_nodes, -1, dtype=np.int64)
     table_ptr = np.zeros(P + 1, dtype=np.int64)
     for p in range(P):
-        table_ptr[p + 1] = table_ptr[p] + counts[p] * counts[p]
+        u = _distinct_nodes(p, point_ptr, point_obs, cam_index, node_of, stamp, nodes)
+        table_ptr[p + 1] = table_ptr[p] + u * u
     block_table = np.empty(table_ptr[P], dtype=np.int64)
-    nodes = np.empty(max(1, np.max(counts) if P else 1), dtype=np.int64)
+    obs_local = np.full((M, L), -1, dtype=np.int32)
+    local = np.zeros(num_nodes, dtype=np.int64)
     stamp[:] = -1
     for p in range(P):
-        u = 0
+        u = _distinct_nodes(p, point_ptr, point_obs, cam_index, node_of, stamp, nodes)
+        for x in range(u):
+            local[nodes[x]] = x
         for q in range(point_ptr[p], point_ptr[p + 1]):
             m = point_obs[q]
             for a in range(L):
                 i = cam_index[m, a]
-                if i < 0:
-                    continue
-                n = node_of[i]
-                if stamp[n] != p:
-                    stamp[n] = p
-                    local[n] = u
-                    nodes[u] = n
-                    u += 1
-                obs_local[m, a] = local[n]
+                if i >= 0:
+                    obs_local[m, a] = local[node_of[i]]
         base = table_ptr[p]
         for x in range(u):
             for y in range(u):
@@ -298,27 +286,13 @@ def _fill(residuals, weights, J_cam, cam_index, J_pt, point_ptr, point_obs, num_
         if k > Y.shape[0]:
             Y = np.empty((k, L, 3))
             Wm = np.empty((k, L, 3))
-        Vi = Vinv[p]
         table = table_ptr[p]
         u = int(np.sqrt(table_ptr[p + 1] - table))
-        for q in range(k):
-            m = point_obs[start + q]
-            w = weights[m]
-            for a in range(L):
-                for b in range(3):
-                    Wm[q, a, b] = w * (J_cam[m, 0, a] * J_pt[m, 0, b] + J_cam[m, 1, a] * J_pt[m, 1, b])
-            for a in range(L):
-                for b in range(3):
-                    Y[q, a, b] = Wm[q, a, 0] * Vi[0, b] + Wm[q, a, 1] * Vi[1, b] + Wm[q, a, 2] * Vi[2, b]
+        point_schur_terms(p, start, k, point_obs, weights, J_cam, J_pt, cam_index, Vinv, g_p, Wm, Y, rhs)
         for q in range(k):
             mq = point_obs[start + q]
             if weights[mq] == 0.0:
                 continue
-            for a in range(L):
-                ia = cam_index[mq, a]
-                if ia < 0:
-                    continue
-                rhs[ia] -= Y[q, a, 0] * g_p[p, 0] + Y[q, a, 1] * g_p[p, 1] + Y[q, a, 2] * g_p[p, 2]
             for s in range(q, k):  # S is symmetric: each pair once, its transpose mirrored
                 ms = point_obs[start + s]
                 if weights[ms] == 0.0:
