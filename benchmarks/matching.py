@@ -15,10 +15,20 @@ pairs (a two-view geometry other than undefined/degenerate with at least one inl
 total inliers. Data: ``nerf-synthetic-lego-subset`` (25 views, 800x800, 300 pairs) and
 ``strecha-fountain-P11`` (11 views at 1600 px, 55 pairs); a data set that is absent is skipped.
 
-Run: ``python benchmarks/matching.py [--datasets lego,fountain] [--guided] [--work DIR]``; with
-``--work`` the feature workspaces are kept and reused. The last line is ``RESULT
+photogram runs once per variant of ``--search`` (comma-separated ``SEARCH[@N][+2way][+bound]``:
+``exact`` brute force, ``kdtree`` FLANN kd-trees as COLMAP up to 3.11, ``ivf`` an inverted file over k-means
+cells as COLMAP since 3.12 (pycolmap 4's FAISS IVF-flat), ``@N`` leaves checked per kd-tree query or cells
+probed per IVF query, ``+2way`` the ratio test both ways, ``+bound`` RANSAC bounded by the minimum inlier count
+(``TwoViewGeometryOptions.bound_by_min_inliers``); default ``exact,kdtree,ivf``); the product default variant
+(:class:`~photogram.config.MatchConfig` defaults) always runs.
+
+Run: ``python benchmarks/matching.py [--datasets lego,fountain] [--search exact,kdtree,ivf] [--guided] [--work DIR]``;
+with ``--work`` the feature workspaces are kept and reused. The last line is ``RESULT
 matching_time_ratio_vs_colmap_lego=… matching_time_ratio_vs_colmap_fountain=… lego_pairs=… lego_inliers=…
-colmap_lego_pairs=… colmap_lego_inliers=… fountain_pairs=… …`` (ratio: photogram time / pycolmap time).
+colmap_lego_pairs=… colmap_lego_inliers=… fountain_pairs=… …`` (ratio: photogram time / pycolmap time) for the
+product default variant, then the same keys of each other variant with its name as a suffix
+(``matching_time_ratio_vs_colmap_lego_kdtree=…``, ``lego_pairs_kdtree=…``; ``@`` and ``+`` written ``_``).
+The variants run one after the other, so their times are comparable within one run only.
 """
 
 from __future__ import annotations
@@ -59,7 +69,7 @@ def prepare(name: str, folder: Path) -> tuple[Path, Path, int] | None:
     return root / "images", root / "gt_dense_cameras" / "0000.jpg.camera", 1600
 
 
-def _child_features(images: str, camera: str, out: str, max_size: int, guided: bool) -> dict:
+def _child_features(images: str, camera: str, out: str, max_size: int, guided: bool, variant: str) -> dict:
     from photogram.config import FeatureConfig, PipelineConfig
     from photogram.features.sift import SiftOptions
     from photogram.io.workspace import Workspace
@@ -71,7 +81,57 @@ def _child_features(images: str, camera: str, out: str, max_size: int, guided: b
     return {}
 
 
-def _child_photogram(images: str, camera: str, out: str, max_size: int, guided: bool) -> dict:
+def parse_variant(name: str) -> tuple:
+    """(:class:`~photogram.features.matching.MatchingOptions`,
+    :class:`~photogram.geometry.two_view.TwoViewGeometryOptions`) of a variant name
+    ``SEARCH[@N][+2way][+bound]`` (ValueError on anything else)."""
+    from dataclasses import replace
+
+    from photogram.config import MatchConfig
+    from photogram.features.matching import MatchingOptions
+
+    base, *flags = name.split("+")
+    unknown = [f for f in flags if f not in ("2way", "bound")]
+    if unknown:
+        raise ValueError(f"variant {name!r}: unknown suffix '+{unknown[0]}' (use +2way, +bound)")
+    search, at, checks = base.partition("@")
+    extra = {}
+    if at:
+        if search not in ("kdtree", "ivf") or not checks.isdigit():
+            raise ValueError(f"variant {name!r}: '@N' takes a positive integer, after 'kdtree' or 'ivf' only")
+        extra["kdtree_checks" if search == "kdtree" else "ivf_probes"] = int(checks)
+    verification = MatchConfig().verification
+    if "bound" in flags:
+        verification = replace(verification, bound_by_min_inliers=True)
+    return MatchingOptions(search=search, ratio_both_ways="2way" in flags, **extra), verification
+
+
+def default_variant() -> str:
+    """The name of the product default (``MatchConfig()``) as a variant."""
+    from photogram.config import MatchConfig
+
+    config = MatchConfig()
+    options = config.matching
+    name = options.search + {"kdtree": f"@{options.kdtree_checks}", "ivf": f"@{options.ivf_probes}"}.get(
+        options.search, "")
+    return (name + ("+2way" if options.ratio_both_ways else "")
+            + ("+bound" if getattr(config.verification, "bound_by_min_inliers", False) else ""))
+
+
+def _warm_variant(variant: str) -> None:
+    """Compile the matching kernels of a variant that :func:`photogram._kernels.warm_kernels` does not
+    list (the two-way scan, the IVF scan, the exact distances of an approximate search) into the disk
+    cache before the clock starts, by matching small random sets with its options."""
+    import numpy as np
+
+    from photogram.features.matching import match_descriptors
+
+    rng = np.random.default_rng(0)
+    d = rng.random((600, 128)).astype(np.float32)
+    match_descriptors(d, (d + rng.normal(scale=0.01, size=d.shape)).astype(np.float32), parse_variant(variant)[0])
+
+
+def _child_photogram(images: str, camera: str, out: str, max_size: int, guided: bool, variant: str) -> dict:
     from photogram._kernels import warm_kernels
     from photogram.config import FeatureConfig, MatchConfig, PipelineConfig
     from photogram.features.sift import SiftOptions
@@ -79,16 +139,19 @@ def _child_photogram(images: str, camera: str, out: str, max_size: int, guided: 
     from photogram.pipeline import run_matching
 
     warm_kernels(("matching", "two_view"))  # a cold numba cache is not matching time
+    _warm_variant(variant)
     with Workspace(out) as ws:
         config = PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_image_size=max_size), camera_file=camera),
-                                matching=MatchConfig(guided=guided, num_workers=NUM_THREADS))
+                                matching=MatchConfig(guided=guided, num_workers=NUM_THREADS,
+                                                     matching=parse_variant(variant)[0],
+                                                     verification=parse_variant(variant)[1]))
         start = time.perf_counter()
         run_matching(ws, config)
         seconds = time.perf_counter() - start
     return {"seconds": seconds}
 
 
-def _child_colmap(images: str, camera: str, out: str, max_size: int, guided: bool) -> dict:
+def _child_colmap(images: str, camera: str, out: str, max_size: int, guided: bool, variant: str) -> dict:
     import pycolmap
 
     matching = pycolmap.FeatureMatchingOptions()
@@ -102,9 +165,10 @@ def _child_colmap(images: str, camera: str, out: str, max_size: int, guided: boo
 CHILDREN = {"features": _child_features, "photogram": _child_photogram, "colmap": _child_colmap}
 
 
-def _run_child(kind: str, images: Path, camera: Path, out: Path, max_size: int, guided: bool) -> dict:
+def _run_child(kind: str, images: Path, camera: Path, out: Path, max_size: int, guided: bool,
+               variant: str = "") -> dict:
     proc = subprocess.run([sys.executable, __file__, "--child", kind, str(images), str(camera), str(out),
-                           str(max_size), str(int(guided))], capture_output=True, text=True)
+                           str(max_size), str(int(guided)), variant], capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(f"{kind} failed:\n{proc.stderr[-3000:]}")
     return json.loads(proc.stdout.strip().splitlines()[-1])
@@ -131,8 +195,9 @@ def _copy_for_colmap(workspace: Path, out: Path) -> None:
         conn.commit()
 
 
-def run_dataset(name: str, work: Path, guided: bool, reuse: bool) -> dict | None:
-    """Features once, then photogram's and pycolmap's matching + verification on copies; None when absent."""
+def run_dataset(name: str, work: Path, guided: bool, reuse: bool, variants: list[str]) -> dict | None:
+    """Features once, then photogram's (each variant) and pycolmap's matching + verification on copies; None
+    when absent. Rows keyed ``photogram-VARIANT`` and ``colmap``."""
     inputs = prepare(name, work)
     if inputs is None:
         return None
@@ -145,17 +210,18 @@ def run_dataset(name: str, work: Path, guided: bool, reuse: bool) -> dict | None
         _run_child("features", images, camera, features, max_size, guided)
         marker.write_text(f"{images} {camera} {max_size}")
     rows = {}
-    for kind in ("photogram", "colmap"):
-        out = work / f"{name}-{kind}"
+    for kind, variant in [("photogram", v) for v in variants] + [("colmap", "")]:
+        label = f"{kind}-{variant}" if variant else kind
+        out = work / f"{name}-{label.replace('+', '_').replace('@', '_')}"
         if out.exists():
             shutil.rmtree(out)
         if kind == "photogram":
             shutil.copytree(features, out)
         else:
             _copy_for_colmap(features, out)
-        result = _run_child(kind, images, camera, out, max_size, guided)
+        result = _run_child(kind, images, camera, out, max_size, guided, variant)
         result["rows"], result["pairs"], result["inliers"] = verified_pairs(out / "database.db")
-        rows[kind] = result
+        rows[label] = result
     return rows
 
 
@@ -164,39 +230,58 @@ def main() -> int:
     parser.add_argument("--datasets", default=",".join(DATASETS), help="comma-separated subset of lego,fountain")
     parser.add_argument("--guided", action="store_true", help="guided matching for both engines")
     parser.add_argument("--work", default=None, help="keep (and reuse) the feature workspaces in this folder")
-    parser.add_argument("--child", nargs=6, help=argparse.SUPPRESS)
+    parser.add_argument("--search", default="exact,kdtree,ivf",
+                        help="comma-separated photogram variants SEARCH[@N][+2way][+bound]: exact (brute force), "
+                             "kdtree (FLANN kd-trees), ivf (inverted file over k-means cells), @N leaves per "
+                             "kd-tree query or cells probed per IVF query, +2way ratio test both ways, +bound "
+                             "RANSAC bounded by the minimum inlier count (default exact,kdtree,ivf; the product "
+                             "default always runs)")
+    parser.add_argument("--child", nargs=7, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
-        kind, images, camera, out, max_size, guided = args.child
-        print(json.dumps(CHILDREN[kind](images, camera, out, int(max_size), bool(int(guided)))))
+        kind, images, camera, out, max_size, guided, variant = args.child
+        print(json.dumps(CHILDREN[kind](images, camera, out, int(max_size), bool(int(guided)), variant)))
         return 0
 
     names = [n for n in args.datasets.split(",") if n]
     unknown = [n for n in names if n not in DATASETS]
     if unknown:
         parser.error(f"unknown data set {unknown[0]!r}; choose from {', '.join(DATASETS)}")
-    keys = []
+    default = default_variant()
+    variants = [default] + [v for v in dict.fromkeys(v.strip() for v in args.search.split(",")) if v and v != default]
+    for variant in variants:
+        try:
+            parse_variant(variant)
+        except ValueError as exc:
+            parser.error(str(exc))
+    keys, extra_keys = [], []
     with tempfile.TemporaryDirectory(prefix="photogram-matching-") as tmp:
         work = Path(args.work) if args.work else Path(tmp)
         for name in names:
-            rows = run_dataset(name, work, args.guided, reuse=args.work is not None)
+            rows = run_dataset(name, work, args.guided, reuse=args.work is not None, variants=variants)
             if rows is None:
                 print(f"{name}: skipped, its data set is not under the shared data folder (set PHOTOGRAM_DATA)")
                 keys.append(f"{name}_skipped=1")
                 continue
-            num_pairs = rows["colmap"]["rows"] or rows["photogram"]["rows"]
+            num_pairs = rows["colmap"]["rows"] or rows[f"photogram-{default}"]["rows"]
             print(f"{name}: exhaustive, {num_pairs} pairs, the same SIFT features, guided={args.guided}, "
                   f"{NUM_THREADS} workers each")
-            for kind, r in rows.items():
-                print(f"  {kind:10s} {r['seconds']:7.1f} s  ({1e3 * r['seconds'] / max(r['rows'], 1):6.1f} ms/pair)  "
-                      f"verified pairs {r['pairs']:4d}  inliers {r['inliers']:7d}")
-            ratio = rows["photogram"]["seconds"] / rows["colmap"]["seconds"]
-            print(f"  time ratio photogram/pycolmap {ratio:.2f} (target <= 1.0)")
-            keys += [f"matching_time_ratio_vs_colmap_{name}={ratio:.2f}", f"{name}_pairs={rows['photogram']['pairs']}",
-                     f"{name}_inliers={rows['photogram']['inliers']}", f"colmap_{name}_pairs={rows['colmap']['pairs']}",
-                     f"colmap_{name}_inliers={rows['colmap']['inliers']}"]
+            colmap = rows["colmap"]
+            for label, r in rows.items():
+                ratio = "" if label == "colmap" else f"  time ratio vs pycolmap {r['seconds'] / colmap['seconds']:5.2f}"
+                print(f"  {label:22s} {r['seconds']:7.1f} s  ({1e3 * r['seconds'] / max(r['rows'], 1):6.1f} ms/pair)  "
+                      f"verified pairs {r['pairs']:4d}  inliers {r['inliers']:7d}{ratio}")
+            print("  (target: time ratio <= 1.0 with at least pycolmap's inliers)")
+            for variant in variants:
+                r = rows[f"photogram-{variant}"]
+                tag = "" if variant == default else "_" + variant.replace("+", "_").replace("@", "_")
+                out = keys if variant == default else extra_keys
+                out += [f"matching_time_ratio_vs_colmap_{name}{tag}={r['seconds'] / colmap['seconds']:.2f}",
+                        f"{name}_pairs{tag}={r['pairs']}", f"{name}_inliers{tag}={r['inliers']}"]
+                if variant == default:
+                    out += [f"colmap_{name}_pairs={colmap['pairs']}", f"colmap_{name}_inliers={colmap['inliers']}"]
     ratios = sorted(keys, key=lambda k: not k.startswith("matching_time_ratio"))
-    print("RESULT " + " ".join(ratios))
+    print("RESULT " + " ".join(ratios + extra_keys))
     return 0
 
 

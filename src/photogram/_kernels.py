@@ -90,6 +90,15 @@ KERNEL_GROUPS: dict[str, tuple[tuple[str, str, tuple[str, ...], float], ...]] = 
         ("sfm.tracks", "_roots", (_I1,), 1.0),
         ("sfm.view_graph", "_triangles_kernel", (_I1, _I1, _I1, _I2, _F1, "int64", _I2), 3.0),
     ),
+    # the sparse reduced camera system of bundle adjustment (more than 500 images)
+    "large_ba": (
+        ("ba.sparse_schur", "_fill",
+         (_F2, _F1, _F3, _I2, _F3, _I1, _I1, "int64", _F3, _F2, _F1, _F1, _I1, _I1, _F1, _I1, _I1, _I1, _I1, _I1, _I1,
+          "int64", _I1, _I1, "int32[:, ::1]"), 6.0),
+        ("ba.sparse_schur", "_node_pairs", (_I2, _I1, _I1, _I1, _I1, "int64"), 2.0),
+        ("ba.sparse_schur", "_point_tables", (_I2, _I1, _I1, _I1, _I1, _I1, "int64"), 2.0),
+        ("ba.sparse_schur", "_scalar_pattern", (_I1, _I1, _I1), 1.0),
+    ),
     # what the global mapper adds to "mapping" (``--mapper global``)
     "global_mapping": (
         ("sfm.global_positioning", "_reduced_system",

@@ -518,6 +518,7 @@ _WORKER: dict = {}
 
 
 def _worker_init(database: str, config: MatchConfig, blas_threads: int | None = None) -> None:
+    from photogram.features.matching import IndexCache
     from photogram.io.colmap_db import ColmapDatabase
 
     if blas_threads is not None:  # several matching processes: one BLAS thread each, no oversubscription
@@ -527,22 +528,31 @@ def _worker_init(database: str, config: MatchConfig, blas_threads: int | None = 
     _WORKER["db"] = ColmapDatabase(database, readonly=True)
     _WORKER["config"] = config
     _WORKER["cache"] = {}
+    _WORKER["indices"] = IndexCache(max_size=65)  # as many images as the descriptor cache holds
 
 
-def _worker_load(image_id: int) -> tuple[np.ndarray, np.ndarray]:
+def _worker_load(image_id: int, index: bool = False) -> tuple:
+    """(keypoints, descriptors) of an image, read once per worker (at most 65 images kept); with
+    ``index`` also its search index (:func:`~photogram.features.matching.build_index`), built once."""
     cache = _WORKER["cache"]
     if image_id not in cache:
         if len(cache) > 64:
             cache.clear()
         db = _WORKER["db"]
         cache[image_id] = (db.read_keypoints(image_id)[:, :2].astype(np.float64), db.read_descriptors(image_id))
-    return cache[image_id]
+    if not index:
+        return cache[image_id]
+    return (*cache[image_id], _WORKER["indices"].get(image_id, cache[image_id][1], _WORKER["config"].matching))
 
 
 def _match_and_verify(pair: tuple[int, int], cameras: tuple[Camera, Camera]):
     config = _WORKER["config"]
-    (k1, d1), (k2, d2) = _worker_load(pair[0]), _worker_load(pair[1])
-    matches = match_descriptors(d1, d2, config.matching)
+    if config.matching.search != "exact":  # an approximate search: each image's index built once
+        (k1, d1, index1), (k2, d2, index2) = _worker_load(pair[0], True), _worker_load(pair[1], True)
+        matches = match_descriptors(d1, d2, config.matching, index1=index1, index2=index2)
+    else:
+        (k1, d1), (k2, d2) = _worker_load(pair[0]), _worker_load(pair[1])
+        matches = match_descriptors(d1, d2, config.matching)
     rng = np.random.default_rng([config.seed, *pair])
     geometry = estimate_two_view_geometry(k1, k2, matches, cameras[0], cameras[1], config.verification, rng)
     if config.guided and geometry.config in (TwoViewConfiguration.CALIBRATED, TwoViewConfiguration.UNCALIBRATED):
@@ -675,9 +685,13 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
     image_dir = images if images is not None else _recorded_image_dir(workspace, required=False)  # for colours
     start = time.perf_counter()
     from photogram._kernels import warm_kernels
+    from photogram.ba.solver import SINGLE_THREAD_BLAS_BELOW
 
     global_route = pipeline_config.mapping.mapper == "global"
-    warm_kernels(("mapping", "global_mapping") if global_route else ("mapping",))  # nothing to do when cached
+    groups = ["mapping", "global_mapping"] if global_route else ["mapping"]
+    if 6 * workspace.db.num_images() >= SINGLE_THREAD_BLAS_BELOW:  # the adjustments will be sparse
+        groups.append("large_ba")
+    warm_kernels(tuple(groups))  # nothing to do when cached
     route = "given"
     if mapper is None:
         route, mapper = mapping_route(workspace, pipeline_config.mapping.intrinsics,

@@ -50,6 +50,12 @@ class TwoViewGeometryOptions:
             the general motion, the plane and, calibrated, the pure rotation; see the module docstring).
         gric_min_sigma_px: floor of the noise level GRIC estimates from the general model's residuals
             (pixels), so that noise-free synthetic data do not make every residual infinitely costly.
+        bound_by_min_inliers: the RANSAC stopping bound of each model never assumes fewer inliers than
+            ``min_num_inliers`` either (``RansacOptions.min_num_inliers``): a pair of n matches stops
+            after log(1 − p) / log(1 − (min_num_inliers / n)ˢ) samples at most, which ends the search on
+            small hopeless pairs early (about half the verification time of an exhaustive matching of
+            the lego views). Off by default: the pairs' results change with the iteration counts, and
+            the lego reconstruction then registered a view rotated by 180 degrees.
     """
 
     max_error: float = 2.0
@@ -63,6 +69,7 @@ class TwoViewGeometryOptions:
     min_inlier_ratio: float = 0.25
     model_selection: str = "inlier_ratio"
     gric_min_sigma_px: float = 0.1
+    bound_by_min_inliers: bool = False
 
     def __post_init__(self) -> None:
         if self.model_selection not in ("inlier_ratio", "gric"):
@@ -71,7 +78,8 @@ class TwoViewGeometryOptions:
     def ransac(self) -> RansacOptions:
         return RansacOptions(max_error=self.max_error, confidence=self.confidence,
                              min_iterations=self.min_iterations, max_iterations=self.max_iterations,
-                             min_inlier_ratio=self.min_inlier_ratio)
+                             min_inlier_ratio=self.min_inlier_ratio,
+                             min_num_inliers=self.min_num_inliers if self.bound_by_min_inliers else 0)
 
 
 def ideal_pixels(camera: Camera, pixels: np.ndarray) -> np.ndarray:
