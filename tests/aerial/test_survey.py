@@ -36,7 +36,7 @@ def test_rendered_survey_with_gps_priors(tmp_path):
                                                               no_gps=NO_GPS))
     assert (tmp_path / "truth.json").is_file()
     with Workspace(tmp_path / "ws") as ws:
-        config = PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_image_size=640, max_num_features=2000)),
+        config = PipelineConfig(features=FeatureConfig(sift=SiftOptions(max_image_size=640, max_num_features=1000)),
                                 matching=MatchConfig(pairs="gps:6"), mapping=MappingConfig(intrinsics="exif"))
         run_features(ws, config, tmp_path / "images")
         priors = read_position_priors(ws.db)
