@@ -57,6 +57,16 @@ def _plain_descriptions(parser: argparse.ArgumentParser) -> None:
                 _plain_descriptions(sub)
 
 
+def inside_native_callback(frame) -> bool:
+    """Whether the interrupted Python frame (or one that called it) is numba's or llvmlite's code, which
+    native code may have called back into (an exception raised there cannot propagate)."""
+    while frame is not None:
+        if frame.f_globals.get("__name__", "").partition(".")[0] in ("numba", "llvmlite"):
+            return True
+        frame = frame.f_back
+    return False
+
+
 @contextlib.contextmanager
 def _interrupts(command: str):
     """The first Ctrl-C stops the command (KeyboardInterrupt, caught in :func:`main`); a second one while
@@ -79,6 +89,12 @@ def _interrupts(command: str):
         os._exit(130)
 
     def first(signum, frame):
+        if inside_native_callback(frame):
+            # raised inside numba's or llvmlite's ctypes callbacks (a kernel being compiled or loaded from
+            # the cache) the KeyboardInterrupt cannot unwind through C and crashes the process: ask again
+            # shortly, until the kernel is done
+            threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT)).start()
+            return
         signal.signal(signal.SIGINT, again)
         raise KeyboardInterrupt
 

@@ -292,6 +292,30 @@ def test_internal_errors_are_one_line_and_debug_shows_the_traceback(tmp_path, ca
     assert "Traceback (most recent call last)" in capsys.readouterr().err
 
 
+def test_ctrl_c_inside_numba_code_waits_until_it_returns() -> None:
+    """Numba's and llvmlite's Python code runs as callbacks of native code while a kernel compiles or loads
+    from the cache; a KeyboardInterrupt raised there cannot unwind through C (a cold-cache run stopped at that
+    moment crashed with signal 11). The first Ctrl-C's handler defers it until that code has returned."""
+    from photogram.cli import _interrupts, inside_native_callback
+
+    kernel_code = {"__name__": "numba.core.fake_compiler"}
+    exec("import os, signal, sys, time\n"
+         "def compile_kernel(seconds):\n"
+         "    os.kill(os.getpid(), signal.SIGINT)\n"
+         "    start = time.monotonic()\n"
+         "    while time.monotonic() - start < seconds:\n"
+         "        pass\n"
+         "    return 'compiled'\n"
+         "def frame():\n"
+         "    return sys._getframe()\n", kernel_code)
+    assert inside_native_callback(kernel_code["frame"]()) and not inside_native_callback(sys._getframe())
+    returned = []
+    with pytest.raises(KeyboardInterrupt), _interrupts("test"):
+        returned.append(kernel_code["compile_kernel"](0.3))  # not interrupted inside
+        time.sleep(2.0)  # the deferred interrupt arrives here
+    assert returned == ["compiled"]
+
+
 def test_a_second_ctrl_c_stops_at_once_without_a_traceback(project, tmp_path) -> None:
     _images, camera, _ = project
     many = tmp_path / "images"
