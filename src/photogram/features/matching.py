@@ -123,6 +123,20 @@ def _two_smallest(values: np.ndarray, n: int, block_minima: np.ndarray) -> tuple
     return best, second, first
 
 
+@njit(cache=True, inline="always")
+def _merge_row(buffer: np.ndarray, num_cols: int, block_minima: np.ndarray, row: int, col0: int, best_j: np.ndarray,
+               best_d: np.ndarray, second_d: np.ndarray) -> None:
+    """Merge the two smallest squared distances of one row's tile (``buffer``, columns ``col0…``) into the
+    row's two best of the earlier column tiles (the smallest's column into ``best_j``)."""
+    m1, m2, j1 = _two_smallest(buffer, num_cols, block_minima)
+    if m1 < best_d[row]:
+        second_d[row] = min(best_d[row], m2)
+        best_d[row] = m1
+        best_j[row] = col0 + j1
+    else:
+        second_d[row] = min(second_d[row], m1)
+
+
 @njit(cache=True)
 def _scan_tile(dots: np.ndarray, sq1: np.ndarray, sq2: np.ndarray, row0: int, col0: int, best_j: np.ndarray,
                best_d: np.ndarray, second_d: np.ndarray, col_best: np.ndarray, col_arg: np.ndarray,
@@ -150,13 +164,7 @@ def _scan_tile(dots: np.ndarray, sq1: np.ndarray, sq2: np.ndarray, row0: int, co
             if d < tile_best[j]:
                 tile_best[j] = d
                 tile_arg[j] = row
-        m1, m2, j1 = _two_smallest(buffer, num_cols, block_minima)
-        if m1 < best_d[row]:
-            second_d[row] = min(best_d[row], m2)
-            best_d[row] = m1
-            best_j[row] = col0 + j1
-        else:
-            second_d[row] = min(second_d[row], m1)
+        _merge_row(buffer, num_cols, block_minima, row, col0, best_j, best_d, second_d)
 
 
 @njit(cache=True)
@@ -185,13 +193,7 @@ def _scan_tile_two_way(dots: np.ndarray, sq1: np.ndarray, sq2: np.ndarray, row0:
                     tile_arg[j] = row
                 else:
                     tile_second[j] = d
-        m1, m2, j1 = _two_smallest(buffer, num_cols, block_minima)
-        if m1 < best_d[row]:
-            second_d[row] = min(best_d[row], m2)
-            best_d[row] = m1
-            best_j[row] = col0 + j1
-        else:
-            second_d[row] = min(second_d[row], m1)
+        _merge_row(buffer, num_cols, block_minima, row, col0, best_j, best_d, second_d)
 
 
 class FlannIndex:

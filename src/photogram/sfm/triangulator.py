@@ -174,13 +174,17 @@ def _view_local_chunks(rec: Reconstruction, tracks: Tracks, track_ids: np.ndarra
     first = np.full(len(track_ids), len(registered), dtype=np.int64)
     np.minimum.at(first, np.repeat(np.arange(len(track_ids)), lengths), views)
     order = np.argsort(first, kind="stable")
-    offsets = np.concatenate([[0], np.cumsum(lengths)])
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    # the observations in the tracks' order, so that a chunk's views are one slice
+    sorted_views = views[np.argsort(np.repeat(rank, lengths), kind="stable")]
+    offsets = np.concatenate([[0], np.cumsum(lengths[order])])
     chunks, start = [], 0
     while start < len(order):
         size = min(_MAX_CHUNK_TRACKS, len(order) - start)
         while True:
             rows = order[start:start + size]
-            seen = np.concatenate([views[offsets[r]:offsets[r + 1]] for r in rows])
+            seen = sorted_views[offsets[start]:offsets[start + size]]
             num_views = len(np.unique(seen[seen < len(registered)]))
             if size <= _TRIANGULATION_CHUNK or size * num_views**2 <= _CHUNK_BUDGET:
                 break
