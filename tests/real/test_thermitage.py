@@ -174,7 +174,7 @@ def test_uncalibrated_route_recovers_the_focal_length(calibrated, tmp_path):
 def test_thermal_report_opens_in_chromium(calibrated, tmp_path):
     """The thermal workspace's report.html (issue 11): the thermal section, and the viewer coloured by
     temperature with its colour bar, in headless Chromium without console errors."""
-    from tests.report.browser import canvas_foreground_fraction, chromium_driver, console_errors
+    from tests.report.browser import canvas_foreground_fraction, chromium_driver, console_errors, wait_for_viewer
 
     from photogram.report import write_report
 
@@ -185,7 +185,8 @@ def test_thermal_report_opens_in_chromium(calibrated, tmp_path):
     driver = chromium_driver()
     try:
         driver.get(report.resolve().as_uri())
-        assert driver.execute_script("return !!(window.photogramViewer && window.photogramViewer.ready)")
+        state = wait_for_viewer(driver)
+        assert state["ready"], f"the viewer did not start: {state}"
         driver.execute_script("window.photogramViewer.setColour('temperature')")
         assert driver.find_elements("css selector", ".pg-colourbar"), "no colour bar for the temperature"
         assert canvas_foreground_fraction(driver, tmp_path / "thermal-viewer.png") > 0.003

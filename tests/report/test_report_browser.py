@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 import pytest
-from tests.report.browser import canvas_foreground_fraction, chromium_driver, console_errors
+from tests.report.browser import canvas_foreground_fraction, chromium_driver, console_errors, wait_for_viewer
 
 from photogram.report import write_report
 
@@ -18,11 +18,11 @@ def check_report_in_browser(report, screenshot) -> dict:
     try:
         start = time.perf_counter()
         driver.get(report.resolve().as_uri())
-        ready = driver.execute_script("return !!(window.photogramViewer && window.photogramViewer.ready)")
+        state = wait_for_viewer(driver)
         seconds = time.perf_counter() - start
         errors = console_errors(driver)
         assert not errors, errors
-        assert ready, "the viewer did not start"
+        assert state.get("ready"), f"the viewer did not start: {state}"
         foreground = canvas_foreground_fraction(driver, screenshot)
         assert foreground > 0.003, f"the viewer's canvas is empty ({foreground:.4f} of its pixels drawn)"
         plots = driver.execute_script("return document.querySelectorAll('.plot svg').length")
@@ -40,6 +40,22 @@ def test_room_report_in_chromium(room_workspace, tmp_path) -> None:
     measured = check_report_in_browser(report, tmp_path / "viewer.png")
     print(measured)
     assert measured["thumbnail_shown"]
+
+
+def test_viewer_without_webgl_says_so_in_the_page(room_workspace, tmp_path) -> None:
+    """A browser without WebGL gets a message in the viewer's box and window.photogramViewer.error,
+    not an empty dark rectangle; the rest of the page (plots) still works."""
+    report = write_report(room_workspace, tmp_path / "report.html")
+    driver = chromium_driver(extra_flags=("--disable-3d-apis",))
+    try:
+        driver.get(report.resolve().as_uri())
+        state = wait_for_viewer(driver)
+        assert not state["ready"] and "could not start" in (state["error"] or ""), state
+        shown = driver.execute_script("return document.querySelector('#photogram-viewer .pg-error').textContent")
+        assert "WebGL" in shown, shown
+        assert driver.execute_script("return document.querySelectorAll('.plot svg').length") >= 5
+    finally:
+        driver.quit()
 
 
 def test_fountain_report_in_chromium(tmp_path) -> None:

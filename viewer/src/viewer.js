@@ -266,5 +266,25 @@ function main() {
   };
 }
 
-if (document.readyState === "loading") document.addEventListener("DOMContentLoaded", main);
-else main();
+// A viewer that cannot start (no WebGL in this browser, a damaged scene block) says so in its box and in
+// window.photogramViewer.error, instead of leaving an empty dark rectangle.
+function start() {
+  try {
+    main();
+  } catch (error) {
+    const root = document.getElementById("photogram-viewer");
+    const message = `The 3D view could not start: ${error && error.message ? error.message : error}` +
+      (/webgl/i.test(String(error && error.message)) ? " (this browser has WebGL disabled or unavailable)" : "");
+    if (root) {
+      const box = document.createElement("div");
+      box.className = "pg-error";
+      box.textContent = message;
+      root.appendChild(box);
+    }
+    window.photogramViewer = { ready: false, error: message };
+    console.error(message);
+  }
+}
+
+if (document.readyState === "loading") document.addEventListener("DOMContentLoaded", start);
+else start();

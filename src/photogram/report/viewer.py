@@ -173,6 +173,8 @@ VIEWER_CSS = """
 .pg-info { position: absolute; top: 8px; right: 8px; width: 220px; background: rgba(255,255,255,0.92);
   padding: 8px; border-radius: 6px; font: 12px system-ui, sans-serif; }
 .pg-info img { width: 100%; margin: 4px 0; border-radius: 3px; }
+.pg-error { position: absolute; top: 40%; left: 10%; right: 10%; color: #f3c9c9; text-align: center;
+  font: 14px system-ui, sans-serif; }
 .pg-colourbar { display: flex; align-items: center; gap: 6px; }
 .pg-gradient { display: inline-block; width: 90px; height: 10px;
   background: linear-gradient(90deg, #440154, #3b528b, #21918c, #5ec962, #fde725); }
