@@ -1,4 +1,5 @@
-"""``photogram mosaic IMAGES -o mosaic.png`` and ``photogram orthophoto MODEL --images DIR -o ortho.png``.
+"""``photogram mosaic IMAGES -o mosaic.png``, ``photogram orthophoto MODEL --images DIR -o ortho.png`` and
+``photogram orthophoto WORKSPACE --dsm [-o DIR]``.
 
 * ``mosaic``: images of a plane (or from a camera rotating about its centre) registered by homographies,
   chained from a reference image along the strongest pairs and adjusted together over all pairs, then
@@ -10,6 +11,10 @@
   sampling distance (``--gsd`` in model units per pixel; default: the images' native resolution).
   ``--plane-model DIR`` also writes the model expressed in the plane's frame (z = 0 on the plane, +z
   towards the cameras).
+* ``orthophoto --dsm``: a georeferenced workspace (EXIF GPS or ground control points): the DSM of its
+  dense points and the true orthophoto over it, as GeoTIFFs in the survey's UTM zone
+  (:func:`photogram.products.aerial.make_dsm_and_orthophoto`). Chosen by ``--dsm``, or when no
+  ``--images`` is given and the workspace is georeferenced.
 """
 
 from __future__ import annotations
@@ -42,7 +47,20 @@ An orthophoto of a reconstructed scene (a workspace or a COLMAP model folder) wh
 fitted by RANSAC: every registered image is projected orthographically on the plane at a ground
 sampling distance (--gsd, model units per pixel; default: the images' native resolution).
 --plane-model DIR also writes the model expressed in the plane's frame (z = 0 on the plane, +z towards
-the cameras)."""
+the cameras).
+
+With --dsm (or without --images, for a georeferenced workspace): the aerial products of a workspace
+georeferenced by EXIF GPS or ground control points, written into -o DIR (default WORKSPACE/products):
+  dsm.tif         digital surface model of the dense points (else the sparse points, with a warning):
+                  float32 heights above the WGS84 ellipsoid (m), nodata -9999, spikes removed, small
+                  holes filled
+  orthophoto.tif  true orthophoto on the same grid: each cell coloured from the best view that sees it
+                  (occlusions tested against the DSM), seams blended (--blend); RGB + alpha
+both in the survey's UTM zone (EPSG:326zz/327zz), tiled, DEFLATE-compressed, with internal overviews,
+at --gsd metres per cell (default: the images' ground resolution at the dense stage's working size).
+The HTML report gets the section reports/orthophoto.json and its pictures (orthophoto with the camera
+positions, DSM hillshade). Example:
+  photogram orthophoto WS --dsm -o WS/products --gsd 0.1"""
 
 
 def register(commands) -> None:
@@ -75,16 +93,31 @@ def register(commands) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress log")
     p.set_defaults(func=_cmd_mosaic)
 
-    o = commands.add_parser("orthophoto", help="orthographic projection of a reconstructed planar scene",
+    o = commands.add_parser("orthophoto", help="orthophoto of a planar scene, or DSM + true orthophoto GeoTIFFs "
+                            "of a georeferenced workspace (--dsm)",
                             description=ORTHOPHOTO_DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
     o.add_argument("model", help="workspace (with sparse/<k>) or COLMAP model folder")
-    o.add_argument("--images", required=True, type=existing_folder, help="the image folder of the model")
-    o.add_argument("-o", "--output", required=True, type=image_output_path,
-                   help="orthophoto image file; its extension picks the format (.png, .jpg, .tif, ...)")
+    o.add_argument("--dsm", action="store_true",
+                   help="georeferenced workspace: write dsm.tif and orthophoto.tif (GeoTIFF, UTM) into -o DIR")
+    o.add_argument("--images", type=existing_folder, default=None,
+                   help="the image folder of the model (required for a planar orthophoto; with --dsm: default "
+                        "the workspace's recorded folder)")
+    o.add_argument("-o", "--output", type=_orthophoto_output, default=None,
+                   help="planar orthophoto: the image file, required (its extension picks the format: .png, .jpg, "
+                        ".tif, ...); with --dsm: the folder for dsm.tif and orthophoto.tif (default: "
+                        "WORKSPACE/products)")
     o.add_argument("--model-index", type=nonnegative_int, default=0,
                    help="model k of a workspace (default: %(default)s)")
     o.add_argument("--gsd", type=positive_float, default=None,
-                   help="ground sampling distance, model units per pixel (default: the images' native resolution)")
+                   help="ground sampling distance: model units per pixel (default: the images' native resolution); "
+                        "with --dsm metres per cell (default: the images' ground resolution at the dense stage's "
+                        "working size)")
+    o.add_argument("--points", choices=("auto", "dense", "sparse"), default="auto",
+                   help="--dsm: the points of the DSM: the dense cloud, the sparse points, or auto (dense when there "
+                        "is one, else sparse with a warning) (default: %(default)s)")
+    o.add_argument("--fill-distance", type=positive_float, default=None,
+                   help="--dsm: DSM holes up to this many metres from a valid cell are filled (default: 2 m, 20 "
+                        "cells or 4 point spacings, the largest)")
     o.add_argument("--blend", choices=("multiband", "feather", "none"), default="multiband",
                    help="how overlapping images are blended (default: %(default)s)")
     o.add_argument("--plane-threshold", type=positive_float, default=None,
@@ -129,9 +162,66 @@ def _cmd_mosaic(args: argparse.Namespace) -> int:
         return _mosaic(args)
 
 
+def _orthophoto_output(text: str) -> str:
+    """argparse type of ``orthophoto -o``: an image file to write (a path with an extension that is not
+    a folder, :func:`image_output_path`) or a folder for the --dsm GeoTIFFs (no extension, or an
+    existing folder). Returns the text."""
+    path = Path(text)
+    if path.is_dir() or not path.suffix:
+        return text
+    return image_output_path(text)
+
+
+def _is_georeferenced(root: Path, model_index: int) -> bool:
+    import json
+
+    try:
+        doc = json.loads((root / "sparse" / str(model_index) / "georeference.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return bool(doc.get("origin_wgs84") or doc.get("crs")) and not str(doc.get("georeferenced_by", "")).startswith(
+        "not georeferenced")
+
+
 def _cmd_orthophoto(args: argparse.Namespace) -> int:
+    root = Path(args.model)
+    if args.dsm or (args.images is None and _is_georeferenced(root, args.model_index)):
+        return _dsm_orthophoto(args)
+    if args.images is None:
+        raise ValueError(f"{root} is not a georeferenced workspace: a planar orthophoto needs --images DIR (and "
+                         "-o FILE); for GPS-tagged aerial images run `photogram reconstruct` first, then "
+                         "`photogram orthophoto WS --dsm`")
+    if args.output is None or Path(args.output).is_dir() or not Path(args.output).suffix:
+        raise ValueError("a planar orthophoto needs -o FILE (an image file: .png, .jpg, .tif, ...)")
     with _opencv_errors():
         return _orthophoto(args)
+
+
+def _dsm_orthophoto(args: argparse.Namespace) -> int:
+    import logging
+
+    from photogram.commands._common import setup_logging
+    from photogram.products.aerial import make_dsm_and_orthophoto
+    from photogram.products.dsm import DSMOptions
+    from photogram.products.orthophoto import OrthoOptions
+
+    setup_logging(args, args.model if (Path(args.model) / "logs").is_dir() else None)
+    logging.getLogger("rasterio").setLevel(logging.WARNING)
+    out = args.output
+    if out is not None and Path(out).suffix and not Path(out).is_dir():
+        raise ValueError(f"with --dsm, -o is a folder (dsm.tif and orthophoto.tif are written into it), got the file "
+                         f"name {out}")
+    with _opencv_errors():
+        result = make_dsm_and_orthophoto(args.model, out, args.gsd, args.model_index, args.points, args.images,
+                                         DSMOptions(fill_distance_m=args.fill_distance), OrthoOptions(blend=args.blend))
+    print(f"photogram orthophoto --dsm: {result.dsm_path.parent}")
+    for line in result.lines():
+        print(f"  {line}")
+    if args.report:
+        from photogram.io.atomic import atomic_write_json
+
+        atomic_write_json(args.report, result.to_json())
+    return 0
 
 
 def _mosaic(args: argparse.Namespace) -> int:
