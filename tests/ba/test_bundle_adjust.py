@@ -243,14 +243,16 @@ def test_sparse_reduced_camera_system_equals_dense() -> None:
     U0[np.ix_(a, b)] = block
     U0[np.ix_(b, a)] = block.T
     g0 = rng.normal(size=D)
+    A = rng.normal(size=(free, 3, 3))  # point-only prior terms (point position priors)
+    V0, g_p0 = np.einsum("pki,pkj->pij", A, A), rng.normal(size=(free, 3))
     dense, rhs, Vinv, g_p, g_c = reduced_camera_system(lin.residuals, w, lin.camera_jacobian, layout.obs_index,
                                                        lin.point_jacobian, obs_point, ptr, obs, D, free, 1e-3, 1e-6,
-                                                       1e32, U0, g0)
+                                                       1e32, U0, g0, V0, g_p0)
     pattern = schur_pattern(layout.obs_index, obs_point, ptr, obs, _camera_blocks(layout)[0],
                             scipy.sparse.csr_matrix(U0))
     S, rhs2, Vinv2, g_p2, g_c2 = sparse_reduced_camera_system(
         lin.residuals, w, lin.camera_jacobian, layout.obs_index, lin.point_jacobian, obs_point, ptr, obs, D, free,
-        1e-3, 1e-6, 1e32, scipy.sparse.csr_matrix(U0), g0, pattern)
+        1e-3, 1e-6, 1e32, scipy.sparse.csr_matrix(U0), g0, pattern, V0, g_p0)
     assert pattern.nnz < D * D  # some blocks are structurally empty
     assert np.allclose(S.toarray(), dense, rtol=1e-10, atol=1e-10 * np.abs(dense).max())
     assert np.allclose(rhs2, rhs) and np.allclose(Vinv2, Vinv) and np.allclose(g_p2, g_p) and np.allclose(g_c2, g_c)
@@ -273,9 +275,11 @@ def test_schur_matvec_equals_dense_reduced_system() -> None:
     D = layout.num_camera_params
     S, _, Vinv, _, _ = reduced_camera_system(lin.residuals, w, lin.camera_jacobian, layout.obs_index,
                                              lin.point_jacobian, obs_point, ptr, obs, D, problem.num_points, 1e-3,
-                                             1e-6, 1e32, np.zeros((D, D)), np.zeros(D))
+                                             1e-6, 1e32, np.zeros((D, D)), np.zeros(D),
+                                             np.zeros((problem.num_points, 3, 3)), np.zeros((problem.num_points, 3)))
     Vinv2, _, _, damping = point_blocks(lin.residuals, w, lin.camera_jacobian, layout.obs_index, lin.point_jacobian,
-                                        obs_point, D, problem.num_points, 1e-3, 1e-6, 1e32, np.zeros(D), np.zeros(D))
+                                        obs_point, D, problem.num_points, 1e-3, 1e-6, 1e32, np.zeros(D), np.zeros(D),
+                                        np.zeros((problem.num_points, 3, 3)), np.zeros((problem.num_points, 3)))
     assert np.allclose(Vinv, Vinv2)
     x = rng.normal(size=D)
     y = schur_matvec(x, w, lin.camera_jacobian, layout.obs_index, lin.point_jacobian, obs_point, Vinv2, damping)

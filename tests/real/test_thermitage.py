@@ -216,3 +216,28 @@ def test_georegistered_to_surveyed_control_points(calibrated):
     np.testing.assert_allclose(sim.apply(check.model_xyz), check.survey_xyz, atol=0.1)
     moved = control_point_errors(rec, gcps.references, gcps.measurements)  # the model is in the survey frame now
     np.testing.assert_allclose(moved.model_xyz, check.survey_xyz, atol=0.1)
+
+
+def test_control_points_in_bundle_adjustment(calibrated):
+    """P1, P3, P5 as control points inside bundle adjustment and P2, P4, P6 as check points (the split of
+    the Metashape project), with the survey's stated accuracy (3 mm) and the project's 0.5 px for the
+    marker measurements: the model ends in the survey frame, the check points within centimetres, and
+    the rotations no further from the Metashape reference than before (under 1 s on this fixture)."""
+    import copy
+
+    from photogram.ba.control_points import ControlPointOptions, adjust_with_control_points
+    from photogram.georef import read_gcp_file
+
+    _root, models, _, _, _ = calibrated
+    mapped = max(models, key=lambda m: len(m.registered_image_ids()))
+    rec = copy.deepcopy(mapped)
+    truth = read_ground_truth(f"metashape:{CAMERAS_XML}")
+    before = evaluate(rec, truth).relative_rotation_error_median_deg
+    options = ControlPointOptions(sigma_m=(0.003, 0.003, 0.003), pixel_sigma=0.5, checkpoints=("P2", "P4", "P6"))
+    report = adjust_with_control_points(rec, read_gcp_file(CAMERAS_XML), options)
+    print(f"\nThermitage DUNR, control points in bundle adjustment ({report.method})\n" + "\n".join(report.table()))
+    assert report.adjusted and report.roles == ["control", "check"] * 3
+    assert report.rmse("check")[1] < 0.05  # metres (measured 0.025; the exhaustive run of benchmarks/gcp_dunr.py 0.006)
+    assert report.rmse("control")[1] < 0.01
+    assert np.all(report.reprojection_error_px < 3.0)
+    assert evaluate(rec, truth).relative_rotation_error_median_deg < before + 0.05

@@ -262,7 +262,8 @@ class _ProjectiveBundle:
         S, rhs, Vinv, g_p, g_c = reduced_camera_system(
             at.r, at.weights, at.J_cam, at.cam_index, at.J_pt, self.problem.point_index, self.point_ptr,
             self.point_obs, D, len(self.problem.points), 1.0 / radius, options.min_diagonal, options.max_diagonal,
-            np.zeros((D, D)), np.zeros(D))
+            np.zeros((D, D)), np.zeros(D), np.zeros((len(self.problem.points), 3, 3)),
+            np.zeros((len(self.problem.points), 3)))
         return SchurSystem(Vinv, g_p, g_c, S=S, rhs=rhs)
 
     def solve(self, at: _Linearized, system: SchurSystem) -> SchurStep | None:

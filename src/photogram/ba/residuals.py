@@ -77,13 +77,15 @@ def build_layout(problem: BundleProblem) -> ParameterLayout:
 
 
 def sorted_by_camera(problem: BundleProblem) -> tuple[BundleProblem, np.ndarray]:
-    """The same problem with its observations sorted by camera (stable), and the permutation used
-    (sorted[k] = original[order[k]]). Parameter arrays are shared, not copied."""
+    """The same problem with its observations (and their σ) sorted by camera (stable), and the
+    permutation used (sorted[k] = original[order[k]]). Parameter arrays are shared, not copied."""
     order = np.argsort(problem.image_camera[problem.image_index], kind="stable")
     view = copy.copy(problem)
     view.image_index = problem.image_index[order]
     view.point_index = problem.point_index[order]
     view.observations = problem.observations[order]
+    if problem.observation_sigma is not None:
+        view.observation_sigma = problem.observation_sigma[order]
     return view, order
 
 

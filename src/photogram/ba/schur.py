@@ -80,7 +80,7 @@ def point_schur_terms(p: int, start: int, k: int, point_obs: np.ndarray, weights
 def reduced_camera_system(residuals: np.ndarray, weights: np.ndarray, J_cam: np.ndarray, cam_index: np.ndarray,
                           J_pt: np.ndarray, obs_point: np.ndarray, point_ptr: np.ndarray, point_obs: np.ndarray,
                           num_camera_params: int, num_points: int, mu_inverse: float, min_diagonal: float,
-                          max_diagonal: float, U0: np.ndarray, g0: np.ndarray
+                          max_diagonal: float, U0: np.ndarray, g0: np.ndarray, V0: np.ndarray, g_p0: np.ndarray
                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Build the damped reduced camera system.
 
@@ -92,6 +92,8 @@ def reduced_camera_system(residuals: np.ndarray, weights: np.ndarray, J_cam: np.
         num_camera_params: D. num_points: number of free points.
         mu_inverse: 1 / trust-region radius. min_diagonal, max_diagonal: clamp of the damping diagonal.
         U0, g0: (D, D), (D,) camera-only terms (priors) added to U and g_c before damping.
+        V0, g_p0: (P, 3, 3), (P, 3) point-only terms (point position priors) added to V and g_p before
+            damping (zeros when there are none).
     Returns:
         S (D, D), rhs (D,) with S δc = −rhs, V⁻¹ (P, 3, 3) of the damped point blocks, g_p (P, 3), and
         the gradient g_c (D,) (undamped, for the convergence test).
@@ -101,7 +103,8 @@ def reduced_camera_system(residuals: np.ndarray, weights: np.ndarray, J_cam: np.
     for d in range(num_camera_params):
         U0_diagonal[d] = U0[d, d]
     Vinv, g_p, g_c, damping = point_blocks(residuals, weights, J_cam, cam_index, J_pt, obs_point, num_camera_params,
-                                           num_points, mu_inverse, min_diagonal, max_diagonal, U0_diagonal, g0)
+                                           num_points, mu_inverse, min_diagonal, max_diagonal, U0_diagonal, g0, V0,
+                                           g_p0)
     # U = Σ w J_cᵀ J_c (plus the camera-only terms and the damping)
     S = U0.copy()
     for m in range(residuals.shape[0]):
@@ -216,8 +219,12 @@ def model_cost_decrease(residuals: np.ndarray, weights: np.ndarray, J_cam: np.nd
 def point_blocks(residuals: np.ndarray, weights: np.ndarray, J_cam: np.ndarray, cam_index: np.ndarray,
                  J_pt: np.ndarray, obs_point: np.ndarray, num_camera_params: int, num_points: int,
                  mu_inverse: float, min_diagonal: float, max_diagonal: float, U0_diagonal: np.ndarray,
-                 g0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+                 g0: np.ndarray, V0: np.ndarray, g_p0: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The parts of the damped normal equations the implicit Schur complement needs.
+
+    ``U0_diagonal``, ``g0`` (D,) are the camera-only prior terms' diagonal and gradient; ``V0`` (P, 3, 3)
+    and ``g_p0`` (P, 3) the point-only ones (point position priors), added to V and g_p before damping.
 
     Returns:
         V⁻¹ (P, 3, 3) of the damped point blocks, g_p (P, 3), g_c (D,) and the camera-side damping
@@ -226,8 +233,8 @@ def point_blocks(residuals: np.ndarray, weights: np.ndarray, J_cam: np.ndarray, 
     D = num_camera_params
     g_c = g0.copy()
     U_diag = U0_diagonal.copy()
-    V = np.zeros((num_points, 3, 3))
-    g_p = np.zeros((num_points, 3))
+    V = V0.copy()
+    g_p = g_p0.copy()
     L = J_cam.shape[2]
     for m in range(residuals.shape[0]):
         w = weights[m]

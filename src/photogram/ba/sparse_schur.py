@@ -325,19 +325,22 @@ def sparse_reduced_camera_system(residuals: np.ndarray, weights: np.ndarray, J_c
                                  cam_index: np.ndarray, J_pt: np.ndarray, obs_point: np.ndarray,
                                  point_ptr: np.ndarray, point_obs: np.ndarray, num_camera_params: int,
                                  num_points: int, mu_inverse: float, min_diagonal: float, max_diagonal: float,
-                                 U0: scipy.sparse.spmatrix, g0: np.ndarray, pattern: SchurPattern
+                                 U0: scipy.sparse.spmatrix, g0: np.ndarray, pattern: SchurPattern,
+                                 V0: np.ndarray | None = None, g_p0: np.ndarray | None = None
                                  ) -> tuple[scipy.sparse.csr_matrix, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The damped reduced camera system in ``pattern`` (arguments as
-    :func:`photogram.ba.schur.reduced_camera_system`, with ``U0`` sparse).
+    :func:`photogram.ba.schur.reduced_camera_system`, with ``U0`` sparse; ``V0``, ``g_p0`` default zeros).
 
     Returns:
         S (D, D) CSR, rhs (D,) with S δc = −rhs, V⁻¹ (P, 3, 3), g_p (P, 3), and the undamped gradient g_c (D,).
     """
     U0 = scipy.sparse.coo_matrix(U0)
     U0_diagonal = U0.diagonal() if U0.nnz else np.zeros(num_camera_params)
+    V0 = np.zeros((num_points, 3, 3)) if V0 is None else V0
+    g_p0 = np.zeros((num_points, 3)) if g_p0 is None else g_p0
     Vinv, g_p, g_c, damping = point_blocks(residuals, weights, J_cam, cam_index, J_pt, obs_point, num_camera_params,
                                            num_points, mu_inverse, min_diagonal, max_diagonal,
-                                           np.ascontiguousarray(U0_diagonal, dtype=np.float64), g0)
+                                           np.ascontiguousarray(U0_diagonal, dtype=np.float64), g0, V0, g_p0)
     data, rhs = _fill(residuals, weights, J_cam, cam_index, J_pt, point_ptr, point_obs, num_points, Vinv, g_p, g_c,
                       damping, U0.row.astype(np.int64), U0.col.astype(np.int64), U0.data.astype(np.float64),
                       pattern.node_of, pattern.node_start, pattern.block_ptr, pattern.block_cols,

@@ -17,6 +17,7 @@ from photogram.commands.pipeline_options import (
     add_config_option,
     add_dense_options,
     add_feature_options,
+    add_gcp_options,
     add_intrinsics_options,
     add_match_options,
     add_verbosity_options,
@@ -55,6 +56,7 @@ def register(commands) -> None:
     add_match_options(rec)
     add_workers_options(rec)
     add_intrinsics_options(rec)
+    add_gcp_options(rec)
     rec.add_argument("--no-report", action="store_true", default=None,
                      help="do not write WORKSPACE/report.html at the end")
     rec.add_argument("--intrinsics", choices=("auto", "unknown", "exif"), default=None,
@@ -90,6 +92,7 @@ def register(commands) -> None:
                     help="image folder for point colours (default: the one the features stage read)")
     add_config_option(mp)
     add_intrinsics_options(mp)
+    add_gcp_options(mp)
     add_verbosity_options(mp)
     mp.set_defaults(func=_cmd_map)
 
@@ -103,6 +106,23 @@ def check_image_source(images: str) -> None:
         raise FileNotFoundError(f"{images}: no such image folder or video file")
     if not path.is_dir() and not is_video_file(images):
         raise ValueError(f"{images}: not a folder of images nor a video file")
+
+
+def check_gcp_file(config) -> None:
+    """Read the config's GCP file once, so that a malformed one fails (ValueError naming the file and
+    line) before any stage runs."""
+    if config.georeferencing.gcp_file:
+        from photogram.georef import read_gcp_file
+
+        read_gcp_file(config.georeferencing.gcp_file)
+
+
+def print_georeference(summary: dict | None) -> None:
+    """The control-point table of the georeferencing summary (nothing for GPS or none)."""
+    if summary and summary.get("table"):
+        print(f"  georeference: {summary.get('method')}")
+        for line in summary["table"]:
+            print("  " + line)
 
 
 def workspace_config(workspace):
@@ -132,6 +152,7 @@ def _cmd_reconstruct(args: argparse.Namespace) -> int:
 
     check_image_source(args.images)  # before the workspace is made: a mistyped path leaves nothing behind
     config = config_from_args(args)  # a bad --config file fails before the workspace is made, too
+    check_gcp_file(config)  # and a malformed GCP file, before hours of matching
     setup_logging(args, args.output)
     from photogram._kernels import RECONSTRUCTION_GROUPS, warm_kernels
 
@@ -170,6 +191,7 @@ def _reconstruct_in(ws, args: argparse.Namespace, config) -> int:
         print(f"photogram reconstruct: warning: no report: {result.report_error}", file=sys.stderr)
     names = {i: r.name for i, r in ws.db.images().items()}
     print_models(result.models, result.mapping, args.output, names)
+    print_georeference(result.georeference)
     for line in getattr(result.mapping, "lines", list)():  # the uncalibrated route's stages and recovered K
         print("  " + line)
     if result.thermal is not None:
@@ -231,14 +253,18 @@ def _cmd_match(args: argparse.Namespace) -> int:
 def _cmd_map(args: argparse.Namespace) -> int:
     from photogram.pipeline import run_georeferencing, run_mapping
 
+    georeference: dict = {}
+
     def mapping_and_georeferencing(ws, config):
+        check_gcp_file(config)
         report = run_mapping(ws, config, images=args.images)
         if report.models:
-            run_georeferencing(ws, config, models=report.models)
+            georeference.update(run_georeferencing(ws, config, models=report.models).summary)
         return report
 
     report, names = _continue_workspace(args, "mapping", mapping_and_georeferencing)
     print_models(report.models, report.mapping, args.workspace, names)
+    print_georeference(georeference)
     for line in getattr(report.mapping, "lines", list)():  # the uncalibrated route's stages and recovered K
         print("  " + line)
     return 0 if report.models else 1

@@ -193,6 +193,13 @@ def _section(name: str, doc: Any, pictures: list[Path]) -> str:
         for key, value in doc.items():
             if isinstance(value, list) and value and all(isinstance(v, str) for v in value):
                 out.append(f"<pre>{_e(chr(10).join(value))}</pre>")
+            elif isinstance(value, list) and value and all(
+                    isinstance(v, dict) and all(isinstance(x, (int, float, str, bool)) or x is None for x in v.values())
+                    for v in value):  # rows of scalars (e.g. the control points): a table
+                header = list(dict.fromkeys(k for v in value for k in v))  # the text columns (names) first
+                header.sort(key=lambda k: not any(isinstance(v.get(k), str) for v in value))
+                out.append(f"<p><b>{_e(key)}</b></p>" + _table(header, [[v.get(k, "") for k in header] for v in value],
+                                                              scroll=True))
             elif isinstance(value, dict) and value and all(isinstance(v, (int, float, str)) or v is None
                                                           for v in value.values()):
                 out.append(f"<p><b>{_e(key)}</b></p>" + _table(["", ""], [[k, v] for k, v in value.items()]))
