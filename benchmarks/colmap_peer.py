@@ -48,13 +48,14 @@ def run_colmap_known_camera(images: str, camera: str, out: str, max_image_size: 
     return run_colmap(images, out, reader, extraction, matching, options)
 
 
-def run_colmap(images: str, out: str, reader, extraction, matching, mapping) -> dict:
+def run_colmap(images: str, out: str, reader, extraction, matching, mapping, camera_mode=None) -> dict:
     """pycolmap's extraction, exhaustive matching and incremental mapping of ``images`` into ``out``
     (database.db, sparse/, model0/ = the largest model), each on the CPU with 2 threads.
 
     Args:
         reader, extraction, matching, mapping: pycolmap ``ImageReaderOptions``,
             ``FeatureExtractionOptions``, ``FeatureMatchingOptions``, ``IncrementalPipelineOptions``.
+        camera_mode: ``pycolmap.CameraMode`` (default SINGLE: one camera for every image).
     Returns:
         as :func:`run_colmap_known_camera`.
     """
@@ -65,7 +66,8 @@ def run_colmap(images: str, out: str, reader, extraction, matching, mapping) -> 
     extraction.num_threads = matching.num_threads = mapping.num_threads = 2
     times = {}
     start = time.perf_counter()
-    pycolmap.extract_features(database, images, camera_mode=pycolmap.CameraMode.SINGLE, reader_options=reader,
+    mode = pycolmap.CameraMode.SINGLE if camera_mode is None else camera_mode  # AUTO is 0: no `or`
+    pycolmap.extract_features(database, images, camera_mode=mode, reader_options=reader,
                               extraction_options=extraction, device=pycolmap.Device.cpu)
     times["features"] = time.perf_counter() - start
     start = time.perf_counter()

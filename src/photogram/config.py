@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from photogram.ba.control_points import ControlPointOptions
 from photogram.dense.pipeline import DenseConfig
 from photogram.features.harris import HarrisOptions
 from photogram.features.matching import MatchingOptions
@@ -79,7 +80,9 @@ __all__ = [
 CONFIG_FILE = "config.yaml"
 
 DETECTORS = ("sift", "harris", "liop")
-MAPPERS = ("incremental", "global")
+MAPPERS = ("auto", "incremental", "global")
+#: mapping.mapper "auto" takes the global mapper when at least this share of the images carry GPS.
+GLOBAL_WHEN_GPS_SHARE = 0.8
 INTRINSICS_ROUTES = ("auto", "unknown", "exif")
 REFINE_CHOICES = ("auto", "refine", "fixed")
 
@@ -99,7 +102,10 @@ class FeatureConfig:
             detection size and count).
         camera_file: known intrinsics for every image (COLMAP cameras.txt line, OpenCV YAML, K file...).
         camera_model: model of cameras seeded from EXIF when no camera file is given.
-        single_camera: one camera for all images of the same size (else one per image).
+        single_camera: one camera for the images of one camera model, EXIF focal length and image size
+            (:func:`photogram.pipeline.camera_group_key`; else one per image).
+        sensor_width_mm: the sensor width (mm, along the long image side) for the EXIF focal length,
+            before the EXIF focal-plane tags and the built-in sensor table (None: those).
         num_workers: extraction processes (0: one per CPU core; 1: in this process).
         thermal: thermal images: detection runs on the 8-bit image these options make
             (:func:`photogram.thermal.preprocess.preprocess_for_detection`; the files are never changed),
@@ -112,10 +118,13 @@ class FeatureConfig:
     camera_file: str | None = None
     camera_model: str = "SIMPLE_RADIAL"
     single_camera: bool = True
+    sensor_width_mm: float | None = None
     num_workers: int = 0
     thermal: PreprocessOptions | None = None
 
     def check(self) -> None:
+        if self.sensor_width_mm is not None and not self.sensor_width_mm > 0:
+            raise ConfigError(f"features.sensor_width_mm must be positive, got {self.sensor_width_mm}")
         if self.detector not in DETECTORS:
             raise ConfigError(f"unknown detector {self.detector!r} (features.detector); use 'sift', 'harris' or "
                               "'liop'")
@@ -164,16 +173,18 @@ class MappingConfig:
             ``options.refine_focal`` and ``options.refine_extra`` (see :meth:`mapper_options`).
         options: the mapper's options (the incremental mapper's, and the adjustment, triangulation and
             filtering settings the global mapper shares).
-        mapper: "incremental" (one image at a time, COLMAP's) or "global" (all rotations, then all
-            positions, then one adjustment: :func:`photogram.sfm.global_mapper.global_mapping`, GLOMAP's)
-            on the calibrated routes; the "unknown" route is projective either way.
+        mapper: "incremental" (one image at a time, COLMAP's), "global" (all rotations, then all
+            positions, then one adjustment: :func:`photogram.sfm.global_mapper.global_mapping`, GLOMAP's) or
+            "auto": global for a survey whose images carry GPS (at least :data:`GLOBAL_WHEN_GPS_SHARE` of
+            them, GPS priors on), where positioning is anchored by the fixes and one chain of weakly linked
+            images does not split the model; incremental otherwise (:func:`photogram.pipeline.resolve_mapper`).
         global_mapper: the global mapper's own options.
     """
 
     intrinsics: str = "auto"
     refine_intrinsics: str = "auto"
     options: MapperOptions = field(default_factory=MapperOptions)
-    mapper: str = "incremental"
+    mapper: str = "auto"
     global_mapper: GlobalMapperOptions = field(default_factory=GlobalMapperOptions)
 
     def check(self) -> None:
@@ -184,6 +195,12 @@ class MappingConfig:
                               f"{', '.join(REFINE_CHOICES)}")
         if self.mapper not in MAPPERS:
             raise ConfigError(f"mapping.mapper: {self.mapper!r} is not one of {', '.join(MAPPERS)}")
+        if self.options.flat_nadir_focal not in ("prior", "fixed", "refine"):
+            raise ConfigError(f"mapping.options.flat_nadir_focal: {self.options.flat_nadir_focal!r} is not one of "
+                              "prior, fixed, refine")
+        if not self.options.flat_nadir_focal_sigma > 0:
+            raise ConfigError(f"mapping.options.flat_nadir_focal_sigma must be positive, got "
+                              f"{self.options.flat_nadir_focal_sigma}")
         if self.options.max_reproj_error_px <= 0:
             raise ConfigError(f"mapping.options.max_reproj_error_px must be positive, got "
                               f"{self.options.max_reproj_error_px}")
@@ -204,16 +221,23 @@ class ThermalConfig:
 
 @dataclass(frozen=True)
 class GeoreferencingConfig:
-    """EXIF GPS positions as pose priors, and the georeferencing of the models.
+    """EXIF GPS positions as pose priors, ground control points, and the georeferencing of the models.
 
     Attributes:
         gps_accuracy: standard deviation of the GPS positions, metres (east, north, up).
         gps_priors: adjust with the priors (False: the models are still georegistered by a Sim3).
+        gcp_file: ground control points (OpenDroneMap ``gcp_list.txt`` or a Metashape markers XML): after
+            mapping, the models are brought into their frame and adjusted with them
+            (:func:`photogram.ba.control_points.adjust_with_control_points`); with GPS too, the control
+            points' frame wins (the GPS priors serve the mapping only). None: no control points.
+        control_points: how they enter the adjustment (weights, check points, leave-one-out).
     """
 
     gps_accuracy: tuple[float, float, float] = DEFAULT_GPS_ACCURACY
 
     gps_priors: bool = True
+    gcp_file: str | None = None
+    control_points: ControlPointOptions = field(default_factory=ControlPointOptions)
 
     def check(self) -> None:
         if not all(s > 0 for s in self.gps_accuracy):

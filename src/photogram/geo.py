@@ -106,6 +106,18 @@ class LocalFrame:
         east, north = _transformer("EPSG:4326", f"EPSG:{epsg}").transform(geo[:, 1], geo[:, 0])
         return np.column_stack([east, north, geo[:, 2]]), int(epsg)
 
+    def enu_from_utm(self, utm: np.ndarray, epsg: int | None = None) -> np.ndarray:
+        """(N, 3) ENU metres of (N, 3) UTM easting, northing (m) and ellipsoidal height (m) of zone
+        ``epsg`` (default the origin's), the inverse of :meth:`utm_from_enu`: one pyproj call from the
+        3D UTM CRS to geocentric, then the ENU rotation."""
+        from pyproj import CRS, Transformer
+
+        epsg = epsg or utm_epsg(self.latitude, self.longitude)
+        p = np.asarray(utm, dtype=np.float64).reshape(-1, 3)
+        to_ecef = Transformer.from_crs(CRS.from_epsg(int(epsg)).to_3d(), "EPSG:4978", always_xy=True)
+        x, y, z = to_ecef.transform(p[:, 0], p[:, 1], p[:, 2])
+        return (np.column_stack([x, y, z]) - self._origin_ecef()) @ self.rotation().T
+
     def to_dict(self) -> dict:
         return {"latitude": self.latitude, "longitude": self.longitude, "height": self.height,
                 "utm_epsg": utm_epsg(self.latitude, self.longitude)}
@@ -137,6 +149,8 @@ class PositionPriors:
         frame: the local ENU frame of WGS84 priors (None for cartesian priors).
         loss: robust loss on each prior's squared Mahalanobis distance (scale in σ): Cauchy at 3 σ,
             so a GPS outlier tens of σ off pulls with a weight near 1 / (1 + (d / 3)²).
+        attitudes: image id -> :class:`photogram.attitude.Attitude` of the images whose metadata (XMP)
+            gives one, in the ENU ``frame`` (empty: none); see :func:`attach_attitudes`.
     """
 
     image_ids: np.ndarray
@@ -144,6 +158,7 @@ class PositionPriors:
     covariances: np.ndarray
     frame: LocalFrame | None = None
     loss: RobustLoss = field(default_factory=lambda: RobustLoss("cauchy", 3.0))
+    attitudes: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.image_ids = np.asarray(self.image_ids, dtype=np.int64).reshape(-1)
@@ -164,6 +179,19 @@ class PositionPriors:
     def sigmas(self) -> np.ndarray:
         """(Q, 3) per-axis standard deviations (metres)."""
         return np.sqrt(np.einsum("qii->qi", self.covariances))
+
+
+def attach_attitudes(priors: PositionPriors | None, exifs: dict[int, object]) -> PositionPriors | None:
+    """``priors`` with the XMP attitude (:func:`photogram.attitude.attitude_from_exif`) of the images of
+    ``exifs`` (image id -> :class:`~photogram.io.images.ExifInfo`) that have one; only for WGS84 priors
+    (the attitude is in their ENU frame)."""
+    from photogram.attitude import attitude_from_exif
+
+    if priors is None or priors.frame is None:
+        return priors
+    found = {int(i): a for i, a in ((i, attitude_from_exif(e)) for i, e in exifs.items()) if a is not None}
+    priors.attitudes = found
+    return priors
 
 
 def gps_from_exif(paths: Sequence[str | Path]) -> dict[str, tuple[float, float, float]]:

@@ -29,9 +29,11 @@ from photogram.geometry.relative_pose import fundamental_from_relative_pose
 from photogram.geometry.two_view import estimate_two_view_geometry, ideal_pixels
 from photogram.io.camera_files import read_camera_file
 from photogram.io.images import (
+    EXIF_READER_VERSION,
     ExifInfo,
     ImageReadError,
     default_focal_px,
+    exif_focal,
     focal_length_px_from_exif,
     list_images,
     read_exif,
@@ -89,13 +91,31 @@ def _camera_for(path: Path, image: np.ndarray, config: FeatureConfig,
         return read_camera_file(config.camera_file, width, height), True
     focal = None
     try:
-        focal = focal_length_px_from_exif(exif if exif is not None else read_exif(path), width, height)
+        focal = focal_length_px_from_exif(exif if exif is not None else read_exif(path), width, height,
+                                          sensor_width_mm=config.sensor_width_mm)
     except (OSError, ValueError):
         focal = None
     prior = focal is not None
     focal = focal if focal is not None else default_focal_px(width, height)
     cls = camera_model(config.camera_model)
     return Camera(cls.name, width, height, cls.default_params(width, height, focal)), prior
+
+
+def camera_group_key(exif: ExifInfo, camera: Camera) -> tuple:
+    """The images that share one camera (single-camera mode): the same maker, model, EXIF focal length
+    (a zoom lens changes the intrinsics) and image size, as OpenDroneMap groups its cameras; images without
+    EXIF are grouped by size only."""
+    focal_mm = round(exif.focal_length_mm, 2) if exif.focal_length_mm else None
+    return (exif.make or "", exif.model or "", focal_mm, camera.width, camera.height)
+
+
+def _describe_camera(key: tuple, camera: Camera, prior: bool) -> str:
+    make, model, focal_mm, width, height = key
+    name = " ".join(part for part in (make, model if not model.startswith(make) else model[len(make):].strip())
+                    if part) or "no EXIF make/model"
+    lens = f", {focal_mm:g} mm" if focal_mm else ""
+    where = "from EXIF" if prior else "a default guess (no EXIF focal length)"
+    return f"{name}{lens}, {width}x{height}, f = {camera.focal_length:.1f} px {where}"
 
 
 def duplicate_files(paths: list[Path]) -> dict[Path, Path]:
@@ -283,7 +303,8 @@ class ImageMetadata:
 
     def exif(self, name: str) -> ExifInfo:
         fields = (self.records.get(name) or {}).get("exif")
-        return ExifInfo(**fields) if fields else ExifInfo()
+        known = ExifInfo.__dataclass_fields__
+        return ExifInfo(**{k: v for k, v in fields.items() if k in known}) if fields else ExifInfo()
 
     def gps(self) -> dict[str, tuple[float, float, float]]:
         """Image name -> (latitude°, longitude°, altitude m or NaN) of the images with an EXIF GPS fix."""
@@ -291,6 +312,15 @@ class ImageMetadata:
 
         fixes = {name: gps_fix(self.exif(name)) for name in self.records}
         return {name: fix for name, fix in fixes.items() if fix is not None}
+
+
+def _recorded_metadata(workspace: Workspace) -> ImageMetadata:
+    """The metadata stage's record as it is in the workspace (empty when there is none)."""
+    try:
+        records = json.loads((workspace.root / METADATA_FILE).read_text())
+    except (OSError, ValueError):
+        records = {}
+    return ImageMetadata(records if isinstance(records, dict) else {}, 0)
 
 
 def image_metadata(workspace: Workspace, image_dir: str | Path, paths: list[Path] | None = None,
@@ -311,14 +341,16 @@ def image_metadata(workspace: Workspace, image_dir: str | Path, paths: list[Path
     for path in paths:
         size = sizes[path.name]
         entry = known.get(path.name)
-        if isinstance(entry, dict) and entry.get("bytes") == size and size >= 0:
+        if (isinstance(entry, dict) and entry.get("bytes") == size and size >= 0
+                and entry.get("reader") == EXIF_READER_VERSION):
             records[path.name] = entry
             continue
         read += 1
         try:
-            records[path.name] = {"bytes": size, "exif": asdict(read_exif(path))}
+            records[path.name] = {"bytes": size, "reader": EXIF_READER_VERSION, "exif": asdict(read_exif(path))}
         except (OSError, ImageReadError) as err:  # the features stage names an unreadable file
-            records[path.name] = {"bytes": size, "exif": None, "error": str(getattr(err, "problem", err))}
+            records[path.name] = {"bytes": size, "reader": EXIF_READER_VERSION, "exif": None,
+                                  "error": str(getattr(err, "problem", err))}
     if read or set(records) != set(known):
         atomic_write_json(workspace.root / METADATA_FILE, records)
     logger.debug("metadata: %d images, %d read now", len(records), read)
@@ -376,9 +408,10 @@ def run_features(workspace: Workspace, config: PipelineConfig | None = None, ima
     digest = stage_hash(config)
     _begin_stage(workspace, "features", digest, _FEATURE_TABLES, ("matching", "mapping"))
     db = workspace.db
-    shared: dict[tuple[int, int], int] = {}  # image size -> camera id (single-camera mode)
-    for camera_id, camera in db.cameras().items():
-        shared.setdefault((camera.width, camera.height), camera_id)
+    shared: dict[tuple, int] = {}  # camera_group_key -> camera id (single-camera mode)
+    known_cameras = db.cameras()
+    for image in db.images().values():
+        shared.setdefault(camera_group_key(metadata.exif(image.name), known_cameras[image.camera_id]), image.camera_id)
     todo = []
     copies = duplicate_files(paths)
     for path in paths:
@@ -404,14 +437,17 @@ def run_features(workspace: Workspace, config: PipelineConfig | None = None, ima
             try:
                 image_id = db.image_id(name)
             except KeyError:
-                camera_id = shared.get(size) if config.single_camera else None
+                key = camera_group_key(metadata.exif(name), camera)
+                camera_id = shared.get(key) if config.single_camera else None
                 if camera_id is None:
-                    if config.single_camera and shared:
-                        other = next(iter(shared))
-                        logger.warning(f"{Path(image_dir) / name} is {size[0]}x{size[1]}, unlike the {other[0]}x"
-                                       f"{other[1]} of the other images: it gets a camera of its own")
                     camera_id = db.add_camera(camera, prior_focal_length=prior)
-                    shared.setdefault(size, camera_id)
+                    if config.single_camera:
+                        shared[key] = camera_id
+                        logger.info(f"camera {camera_id}: {_describe_camera(key, camera, prior)} (first image {name})")
+                    found = None if config.camera_file else exif_focal(metadata.exif(name), camera.width, camera.height,
+                                                                       sensor_width_mm=config.sensor_width_mm)
+                    if found is not None and found.note:
+                        logger.info(f"camera {camera_id}: {found.note}")
                 image_id = db.add_image(name, camera_id)
             db.add_keypoints(image_id, keypoints)
             if config.detector == "liop":  # float32 as stored (the SIFT uint8 rule clips entries above 0.5)
@@ -669,8 +705,9 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
 
     The route comes from ``config.mapping.intrinsics`` and the camera file (:func:`mapping_route`: the
     calibrated mapper for "known" and "exif", the projective route for "unknown"); the calibrated mapper is
-    ``config.mapping.mapper``: the incremental one (:func:`incremental_mapping`) or the global one
-    (:func:`photogram.sfm.global_mapper.global_mapping`, which also writes ``reports/global_mapping.json``);
+    ``config.mapping.mapper`` (:func:`resolve_mapper`): the incremental one (:func:`incremental_mapping`) or
+    the global one (:func:`photogram.sfm.global_mapper.global_mapping`, which also writes
+    ``reports/global_mapping.json``);
     ``mapper`` replaces it (same signature as :func:`incremental_mapping`, e.g.
     :func:`photogram.sfm.projective.uncalibrated_mapper`; its report's ``summary()`` goes into the mapping
     report). The mapper's options are :meth:`PipelineConfig.mapper_options`. With pose priors in the database
@@ -687,7 +724,11 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
     from photogram._kernels import warm_kernels
     from photogram.ba.solver import SINGLE_THREAD_BLAS_BELOW
 
-    global_route = pipeline_config.mapping.mapper == "global"
+    chosen, why = resolve_mapper(pipeline_config.mapping.mapper, workspace.db, gps_priors)
+    if mapper is None:
+        logger.info("mapping: %s mapper (%s)", chosen, why)
+    mapping_config = replace(pipeline_config.mapping, mapper=chosen)
+    global_route = chosen == "global"
     groups = ["mapping", "global_mapping"] if global_route else ["mapping"]
     if 6 * workspace.db.num_images() >= SINGLE_THREAD_BLAS_BELOW:  # the adjustments will be sparse
         groups.append("large_ba")
@@ -704,7 +745,7 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
         from photogram.sfm.global_mapper import global_mapping
 
         calibrated_mapper = partial(global_mapping, global_options=pipeline_config.mapping.global_mapper)
-    digest = _mapping_digest(workspace, options, gps_priors, image_dir, pipeline_config.mapping)
+    digest = _mapping_digest(workspace, options, gps_priors, image_dir, mapping_config)
     if write_models and mapper is None and workspace.is_done("mapping", digest) and _models_as_written(workspace):
         done = _finished_mapping(workspace)  # the same options on the same database: the models are on disk
         if done is not None:
@@ -717,9 +758,17 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
                               db.read_keypoints(image_id)[:, :2].astype(np.float64))
               for image_id, record in db.images().items() if db.has_keypoints(image_id)}
     geometries = db.all_two_view_geometries()
-    from photogram.geo import read_position_priors
+    from photogram.geo import attach_attitudes, read_position_priors
 
     priors = read_position_priors(db)
+    if priors is not None and options.attitude_priors:
+        metadata = _recorded_metadata(workspace)
+        if image_dir is not None and any(r.get("reader") != EXIF_READER_VERSION for r in metadata.records.values()):
+            try:  # records of an older reader lack the XMP attitude: read those files again
+                metadata = image_metadata(workspace, image_dir)
+            except (OSError, ValueError) as err:
+                logger.warning("mapping: the images' metadata could not be read again (%s); no attitude priors", err)
+        priors = attach_attitudes(priors, {i: metadata.exif(im.name) for i, im in images.items()})
     with_priors = {"position_priors": priors} if gps_priors and priors is not None and mapper is None else {}
     models, report = (mapper or calibrated_mapper)(cameras, images, geometries, options, **with_priors)
     if write_models:
@@ -756,6 +805,10 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
                         "mean_track_length": m.mean_track_length(),
                         "mean_reprojection_error_px": m.mean_reprojection_error()} for m in models],
             "unregistered": {images[i].name: reason for i, reason in report.unregistered_reasons.items()},
+            **({"focal_held": {str(k): why for k, why in report.focal_held.items()}}
+               if getattr(report, "focal_held", None) else {}),
+            **({"attitude": {str(k): fit for k, fit in report.attitude.items()}}
+               if getattr(report, "attitude", None) else {}),
             **({"route": report.summary()} if hasattr(report, "summary") else {}),
         })
         workspace.mark_done("mapping", digest, {"adjusted_with_priors": bool(with_priors)})
@@ -802,13 +855,17 @@ def run_georeferencing(workspace: Workspace, config: PipelineConfig | None = Non
     priors, else a robust Sim3), written back to ``sparse/<k>/`` with ``georeference.json`` (how, GPS
     residuals, outliers) and ``cameras_geo.csv`` (WGS84, UTM) beside each model, and
     ``reports/georeference.json``. Nothing to do when the database holds no position priors. Skipped
-    when it already ran on the models now on disk with the same priors and settings.
+    when it already ran on the models now on disk with the same priors and settings. With
+    ``config.georeferencing.gcp_file`` the models are georeferenced by their ground control points
+    instead (:func:`_georeference_with_gcps`).
     """
     from photogram.geo import read_position_priors
     from photogram.georef import georeference_models, georeference_summary, write_georeference
 
     config = config if config is not None else PipelineConfig()
     start = time.perf_counter()
+    if config.georeferencing.gcp_file:  # ground control points: their frame, inside bundle adjustment
+        return _georeference_with_gcps(workspace, config, models, start)
     report_path = workspace.reports_dir / "georeference.json"
     priors = read_position_priors(workspace.db)
     if priors is None:
@@ -844,6 +901,127 @@ def run_georeferencing(workspace: Workspace, config: PipelineConfig | None = Non
     workspace.mark_done("georeferencing", digest(), {"method": summary.get("method")})
     return GeoreferencingStageReport("georeferencing", len(models) - len(failed), 0, failed,
                                      time.perf_counter() - start, summary)
+
+
+GCP_WRITER = "georeferencing (control points)"
+
+
+def _georeference_with_gcps(workspace: Workspace, config: PipelineConfig, models: list[Reconstruction] | None,
+                            start: float) -> GeoreferencingStageReport:
+    """Georeferencing by ground control points (``config.georeferencing.gcp_file``): each model measuring
+    them is brought into their frame by a Sim3 and adjusted with them
+    (:func:`photogram.ba.control_points.adjust_with_control_points`; check points reported), written to
+    ``sparse/<k>/`` with ``georeference.json`` (the control-point report in ``control_points``), plus
+    ``reports/gcp.json`` (model 0's per-point table) and ``reports/georeference.json`` (the summary).
+
+    The adjustment always starts from the mapping's models: they are kept in ``gcp/mapped/<k>/`` and
+    used again when ``sparse/`` holds models this stage wrote (a re-run with other check points or
+    weights must not start from a model the old control points already pulled). A model that cannot be
+    adjusted keeps the mapping's result (the reason is in the report). ``models`` (the mapping stage's)
+    is updated in place. Skipped when it already ran with the same file, settings and models.
+    """
+    import copy
+    import hashlib
+
+    from photogram.ba.control_points import adjust_with_control_points
+    from photogram.ba.solver import BundleOptions
+    from photogram.georef import read_gcp_file, write_georeference
+    from photogram.io.colmap_model import read_model, write_model
+
+    geo = config.georeferencing
+    gcp_path = Path(geo.gcp_file)
+    report_path, section_path = workspace.reports_dir / "georeference.json", workspace.reports_dir / "gcp.json"
+    gcps = read_gcp_file(gcp_path)  # a malformed file: ValueError naming the file and line, nothing changed
+    file_digest = hashlib.sha256(gcp_path.read_bytes()).hexdigest()
+
+    def digest() -> str:
+        return config_hash({"georeferencing": asdict(geo), "gcp_file": file_digest, "models": _models_digest(workspace),
+                            "mapping": asdict(config.mapper_options())})
+
+    if workspace.is_done("georeferencing", digest()) and report_path.is_file():
+        try:
+            summary = json.loads(report_path.read_text())
+            return GeoreferencingStageReport("georeferencing", 0, len(workspace.model_indices()), {},
+                                             time.perf_counter() - start, summary)
+        except ValueError:
+            pass  # an unreadable report: georeferenced again
+    mapped_root = workspace.root / "gcp" / "mapped"
+    written_by = ((workspace.stage_record("sparse_models") or {}).get("info") or {}).get("written_by")
+    indices = workspace.model_indices()
+    if (written_by == GCP_WRITER and _models_as_written(workspace) and indices
+            and all((mapped_root / str(k) / "images.bin").is_file() for k in indices)):
+        mapped = [read_model(mapped_root / str(k)) for k in indices]  # the mapping's, before any control point
+    else:
+        mapped = models if models is not None else _read_models(workspace)
+        shutil.rmtree(mapped_root, ignore_errors=True)
+        for k, rec in enumerate(mapped):
+            write_model(rec, mapped_root / str(k))
+    options = config.mapper_options()
+    stems = {Path(name).stem for m in gcps.measurements.values() for name in m} | {
+        name for m in gcps.measurements.values() for name in m}
+    adjusted, reports, failed = [], [], {}
+    for k, rec in enumerate(mapped):
+        rec = copy.deepcopy(rec)
+        names = {rec.images[i].name for i in rec.registered_image_ids()}
+        if not (names | {Path(n).stem for n in names}) & stems:
+            reports.append(None)
+            failed[f"model {k}"] = "no control point is measured in its images"
+        else:
+            try:
+                reports.append(adjust_with_control_points(
+                    rec, gcps, geo.control_points, BundleOptions(loss=options.ba_loss),
+                    refine_focal=options.refine_focal, refine_principal_point=options.refine_principal_point,
+                    refine_extra=options.refine_extra))
+                rec.update_point_errors()
+            except (ValueError, np.linalg.LinAlgError) as err:  # the mapping's model is kept
+                rec = copy.deepcopy(mapped[k])
+                reports.append(None)
+                failed[f"model {k}"] = f"control points: {err}"
+                logger.warning("model %d: not georeferenced by the control points: %s", k, err)
+            if reports[-1] is not None and reports[-1].world_from_model is None:  # not even a Sim3
+                failed[f"model {k}"] = reports[-1].method
+        adjusted.append(rec)
+    models_before = _models_digest(workspace)
+    write_sparse_models(workspace, adjusted, GCP_WRITER)
+    if _models_digest(workspace) != models_before:
+        _drop_model_dependent_reports(workspace)
+    for k, (rec, rep) in enumerate(zip(adjusted, reports, strict=True)):
+        how = rep.method if rep is not None else f"not georeferenced: {failed.get(f'model {k}')}"
+        write_georeference(workspace.sparse_dir(k), rec, None, how, None, {
+            "gcp_file": str(gcp_path), "crs": gcps.crs, **({"control_points": rep.to_dict()} if rep else {})})
+    if models is not None:
+        models[:] = adjusted
+    first = reports[0] if reports else None
+    summary: dict = {"title": "Georeference (ground control points)", "gcp_file": str(gcp_path), "crs": gcps.crs,
+                     "method": first.method if first is not None else failed.get("model 0", "no model")}
+    if first is not None:
+        section = first.to_dict()
+        summary.update({k: section[k] for k in ("control_points", "check_points", "check_rmse_m",
+                                                "leave_one_out_rmse_m", "sim3_leave_one_out_rmse_m") if k in section})
+        summary["table"] = section.pop("table")  # the report's section has the points as a table instead
+        atomic_write_json(section_path, section)
+    else:
+        section_path.unlink(missing_ok=True)
+    atomic_write_json(report_path, summary)
+    workspace.mark_done("georeferencing", digest(), {"method": summary.get("method")})
+    return GeoreferencingStageReport("georeferencing", len(adjusted) - len(failed), 0, failed,
+                                     time.perf_counter() - start, summary)
+
+
+def resolve_mapper(mapper: str, db, gps_priors: bool = True) -> tuple[str, str]:
+    """("incremental" | "global", why) for ``mapping.mapper`` (see :class:`photogram.config.MappingConfig`):
+    "auto" is global when GPS priors are on and at least :data:`photogram.config.GLOBAL_WHEN_GPS_SHARE` of
+    the images (3 or more) have a GPS prior in the database."""
+    from photogram.config import GLOBAL_WHEN_GPS_SHARE
+
+    if mapper != "auto":
+        return mapper, "chosen"
+    images = db.num_images()
+    with_gps = sum(1 for p in db.pose_priors().values() if np.all(np.isfinite(p.position[:2])))
+    if gps_priors and images >= 3 and with_gps >= GLOBAL_WHEN_GPS_SHARE * images:
+        return "global", f"auto: {with_gps} of {images} images carry GPS, a survey"
+    reason = "GPS priors off" if not gps_priors and with_gps else f"{with_gps} of {images} images carry GPS"
+    return "incremental", f"auto: {reason}"
 
 
 def _mapping_digest(workspace: Workspace, options: MapperOptions, gps_priors: bool, image_dir, mapping=None) -> str:

@@ -7,6 +7,9 @@ Parameter blocks (COLMAP's layout):
 * one set of intrinsics per camera, shared by every image that uses the camera; each parameter group
   (focal, principal point, extra/distortion) can be held fixed.
 Any image pose (or single pose coordinates, for gauge fixing) and any point can be held fixed.
+Besides the reprojection residuals (each whitened by its observation's pixel σ, default 1 px), priors
+enter as residual kinds: on camera centres (GPS), on whole poses, and on points' positions (ground
+control points: :mod:`photogram.ba.control_points`).
 """
 
 from __future__ import annotations
@@ -41,6 +44,14 @@ class BundleProblem:
         prior_sqrt_information: (Q, 3, 3) L with LᵀL = Σ⁻¹ of each prior's covariance.
         pose_prior_image, pose_prior_rotation (Q', 3, 3), pose_prior_center (Q', 3),
         pose_prior_sqrt_information (Q', 6, 6): full pose priors (see :meth:`add_pose_prior`).
+        observation_sigma: (M,) standard deviation of each observation in pixels (its residual is
+            divided by it), or None: 1 px for all.
+        point_prior_point: (R,) points with a position prior (see :meth:`add_point_priors`).
+        point_prior_position: (R, 3) prior positions, world units.
+        point_prior_sqrt_information: (R, 3, 3) L with LᵀL = Σ⁻¹ of each point prior's covariance.
+        intrinsic_prior_sigma: per camera, None or (n,) standard deviations of a Gaussian prior on
+            each of its ``params`` about their initial values (``inf``: no prior on that one), see
+            :meth:`add_focal_prior`; only free parameters take part.
     """
 
     cameras: list[Camera]
@@ -61,6 +72,11 @@ class BundleProblem:
     pose_prior_rotation: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)))
     pose_prior_center: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     pose_prior_sqrt_information: np.ndarray = field(default_factory=lambda: np.zeros((0, 6, 6)))
+    observation_sigma: np.ndarray | None = None
+    point_prior_point: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    point_prior_position: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    point_prior_sqrt_information: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)))
+    intrinsic_prior_sigma: list[np.ndarray | None] = field(default=None)  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         self.image_camera = np.asarray(self.image_camera, dtype=np.int64).reshape(-1)
@@ -84,6 +100,10 @@ class BundleProblem:
                                  ("image_camera", self.image_camera, len(self.cameras))):
             if idx.size and (idx.min() < 0 or idx.max() >= bound):
                 raise ValueError(f"BundleProblem: {name} outside [0, {bound})")
+        if self.observation_sigma is not None:
+            self.observation_sigma = np.asarray(self.observation_sigma, dtype=np.float64).reshape(-1)
+            if len(self.observation_sigma) != m or not np.all(self.observation_sigma > 0):
+                raise ValueError(f"BundleProblem: observation_sigma needs {m} positive values (pixels)")
         if self.fixed_pose is None:
             self.fixed_pose = np.zeros((num_images, 6), dtype=bool)
         self.fixed_pose = np.asarray(self.fixed_pose, dtype=bool).reshape(num_images, 6)
@@ -98,6 +118,9 @@ class BundleProblem:
             unknown = set(groups) - set(INTRINSIC_GROUPS)
             if unknown:
                 raise ValueError(f"BundleProblem: unknown intrinsic groups {sorted(unknown)}; use {INTRINSIC_GROUPS}")
+        if self.intrinsic_prior_sigma is None:
+            self.intrinsic_prior_sigma = [None for _ in self.cameras]
+        self.intrinsic_prior_mean = [c.params.copy() for c in self.cameras]  # the priors' means: the initial values
 
     @property
     def num_images(self) -> int:
@@ -138,6 +161,49 @@ class BundleProblem:
         self.pose_prior_rotation = np.concatenate([self.pose_prior_rotation, cam_from_world.rotation[None]])
         self.pose_prior_center = np.vstack([self.pose_prior_center, cam_from_world.projection_center()])
         self.pose_prior_sqrt_information = np.concatenate([self.pose_prior_sqrt_information, L[None]])
+
+    def add_point_priors(self, points: np.ndarray, positions: np.ndarray, covariances: np.ndarray) -> None:
+        """Position priors on points (e.g. surveyed ground control points).
+
+        Args:
+            points: (R,) indices of the points.
+            positions: (R, 3) prior positions, world units.
+            covariances: (R, 3, 3) or (3, 3) covariances of the positions (world units squared).
+        """
+        from photogram.ba.priors import sqrt_information_batch
+
+        points = np.asarray(points, dtype=np.int64).reshape(-1)
+        positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+        if len(positions) != len(points):
+            raise ValueError(f"add_point_priors: {len(points)} points but {len(positions)} positions")
+        if points.size and (points.min() < 0 or points.max() >= self.num_points):
+            raise ValueError(f"add_point_priors: point index outside [0, {self.num_points})")
+        if not np.all(np.isfinite(positions)):
+            raise ValueError("add_point_priors: non-finite prior positions")
+        cov = np.broadcast_to(np.asarray(covariances, dtype=np.float64), (len(points), 3, 3))
+        self.point_prior_point = np.concatenate([self.point_prior_point, points]).astype(np.int64)
+        self.point_prior_position = np.vstack([self.point_prior_position, positions])
+        self.point_prior_sqrt_information = np.concatenate([self.point_prior_sqrt_information,
+                                                            sqrt_information_batch(np.array(cov))])
+
+    def add_focal_prior(self, camera: int, relative_sigma: float, focal: float | None = None) -> None:
+        """A Gaussian prior on camera ``camera``'s focal length(s): mean ``focal`` pixels (default: the
+        initial value), standard deviation ``relative_sigma`` × the mean (e.g. 0.02: an EXIF focal
+        known to 2 %)."""
+        if not 0 <= camera < len(self.cameras):
+            raise ValueError(f"add_focal_prior: camera {camera} outside [0, {len(self.cameras)})")
+        if not relative_sigma > 0:
+            raise ValueError(f"add_focal_prior: relative_sigma must be positive, got {relative_sigma}")
+        if focal is not None and not focal > 0:
+            raise ValueError(f"add_focal_prior: the focal length must be positive, got {focal}")
+        cam = self.cameras[camera]
+        sigma = self.intrinsic_prior_sigma[camera]
+        sigma = np.full(len(cam.params), np.inf) if sigma is None else np.asarray(sigma, dtype=np.float64).copy()
+        index = list(cam.focal_idxs)
+        if focal is not None:
+            self.intrinsic_prior_mean[camera][index] = focal
+        sigma[index] = relative_sigma * np.abs(self.intrinsic_prior_mean[camera][index])
+        self.intrinsic_prior_sigma[camera] = sigma
 
     def free_intrinsic_indices(self, camera: int) -> np.ndarray:
         """Indices into camera ``camera``'s params that are optimised."""

@@ -16,7 +16,8 @@ def adjust_reconstruction(reconstruction: Reconstruction, options: BundleOptions
                           refine_focal: bool = True, refine_principal_point: bool = False,
                           refine_extra: bool = True, fixed_image_ids: Iterable[int] = (),
                           fix_gauge: bool = True, local_image_ids: Iterable[int] | None = None,
-                          position_priors=None) -> BundleSummary:
+                          position_priors=None, focal_priors: dict[int, tuple[float, float]] | None = None,
+                          rotation_priors: dict[int, tuple[np.ndarray, np.ndarray]] | None = None) -> BundleSummary:
     """Adjust the registered images, the points and (optionally) the intrinsics, in place.
 
     Args:
@@ -38,10 +39,16 @@ def adjust_reconstruction(reconstruction: Reconstruction, options: BundleOptions
             :func:`photogram.georef.priors_apply` and maps the model by
             :func:`photogram.georef.align_to_priors` first, and passes no priors when either fails).
             Not used in a local adjustment.
+        focal_priors: camera id -> (focal px, relative σ): a Gaussian prior on that camera's focal
+            length (:meth:`BundleProblem.add_focal_prior`) when it is refined.
+        rotation_priors: with ``position_priors``: image id -> ((3, 3) prior ``cam_from_world`` rotation,
+            (3,) σ in radians about the camera's x, y, z axes): pose priors whose position part says
+            nothing (e.g. a drone's XMP attitude, :func:`photogram.attitude.fit_attitudes`), under the
+            priors' robust loss.
     """
     if position_priors is not None and local_image_ids is None:
         return _adjust_with_priors(reconstruction, options, position_priors, refine_focal, refine_principal_point,
-                                   refine_extra, fixed_image_ids)
+                                   refine_extra, fixed_image_ids, focal_priors, rotation_priors)
     a = reconstruction.to_arrays()
     if len(a.image_ids) == 0 or len(a.points) == 0:
         raise ValueError("adjust_reconstruction: nothing to adjust (no registered image or no point)")
@@ -58,6 +65,7 @@ def adjust_reconstruction(reconstruction: Reconstruction, options: BundleOptions
         fixed_groups.add("extra")
     problem = BundleProblem(a.cameras, a.image_camera, a.rotations, a.translations, a.points, a.obs_image,
                             a.obs_point, a.observations, fixed_intrinsics=[set(fixed_groups) for _ in a.cameras])
+    _add_focal_priors(problem, a.camera_ids, focal_priors)
     fixed = {int(i) for i in fixed_image_ids}
     for k, image_id in enumerate(a.image_ids):
         if int(image_id) in fixed:
@@ -74,8 +82,15 @@ def adjust_reconstruction(reconstruction: Reconstruction, options: BundleOptions
     return summary
 
 
+def _add_focal_priors(problem: BundleProblem, camera_ids, focal_priors) -> None:
+    for k, camera_id in enumerate(camera_ids):
+        prior = (focal_priors or {}).get(int(camera_id))
+        if prior is not None and "focal" not in problem.fixed_intrinsics[k]:
+            problem.add_focal_prior(k, prior[1], focal=prior[0])
+
+
 def _adjust_with_priors(reconstruction, options, priors, refine_focal, refine_principal_point, refine_extra,
-                        fixed_image_ids) -> BundleSummary:
+                        fixed_image_ids, focal_priors=None, rotation_priors=None) -> BundleSummary:
     """A global adjustment with position priors on every registered image that has one (see
     :func:`adjust_reconstruction`); the priors fix the gauge."""
     import dataclasses
@@ -87,6 +102,7 @@ def _adjust_with_priors(reconstruction, options, priors, refine_focal, refine_pr
                                         ("extra", refine_extra)) if not refine}
     problem = BundleProblem(a.cameras, a.image_camera, a.rotations, a.translations, a.points, a.obs_image,
                             a.obs_point, a.observations, fixed_intrinsics=[set(fixed_groups) for _ in a.cameras])
+    _add_focal_priors(problem, a.camera_ids, focal_priors)
     index = priors.lookup(a.image_ids)
     has = np.flatnonzero(index >= 0)
     if len(has) == 0:
@@ -95,6 +111,13 @@ def _adjust_with_priors(reconstruction, options, priors, refine_focal, refine_pr
     problem.prior_image = has.astype(np.int64)
     problem.prior_center = priors.centers[index[has]].copy()
     problem.prior_sqrt_information = sqrt_information_batch(priors.covariances[index[has]])
+    for k, image_id in enumerate(a.image_ids):
+        prior = (rotation_priors or {}).get(int(image_id))
+        if prior is not None:  # the centre part: a σ of 10⁶ model units says nothing
+            rotation, sigma = prior
+            centre = reconstruction.images[int(image_id)].cam_from_world.projection_center()
+            covariance = np.diag(np.concatenate([np.square(sigma), np.full(3, 1e12)]))
+            problem.add_pose_prior(k, Rigid3(rotation, -rotation @ centre), covariance)
     fixed = {int(i) for i in fixed_image_ids}
     problem.fixed_pose[np.isin(a.image_ids, list(fixed))] = True
     loss = getattr(priors, "loss", None)

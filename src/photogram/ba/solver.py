@@ -23,7 +23,7 @@ import scipy.linalg
 import scipy.sparse
 
 from photogram._threads import blas_threads
-from photogram.ba.priors import pose_prior_terms, position_prior_terms
+from photogram.ba.priors import IntrinsicPriors, PointPriors, pose_prior_terms, position_prior_terms
 from photogram.ba.problem import BundleProblem
 from photogram.ba.residuals import Linearization, ParameterLayout, build_layout, linearize, sorted_by_camera
 from photogram.ba.schur import (
@@ -54,7 +54,8 @@ class BundleOptions(TrustRegionOptions):
     min_relative_decrease, verbose), and:
 
     Attributes:
-        loss: robust loss on each observation's squared pixel residual (scale in pixels).
+        loss: robust loss on each observation's squared pixel residual (scale in pixels; in σ units for
+            observations with a pixel σ, ``BundleProblem.observation_sigma``).
         prior_loss: robust loss on each prior's squared Mahalanobis distance (scale in sigmas).
         min_diagonal, max_diagonal: the clamp of the diagonal of JᵀJ that damps the normal equations.
         linear_solver: "dense_schur" (Cholesky of the dense reduced camera system), "sparse_schur" (the
@@ -239,11 +240,19 @@ class _Priors:
         return total
 
 
-def _cost_and_weights(residuals: np.ndarray, valid: np.ndarray, loss: RobustLoss) -> tuple[float, np.ndarray]:
+def _cost_and_weights(residuals: np.ndarray, valid: np.ndarray, loss: RobustLoss,
+                      inverse_variance: np.ndarray | None = None) -> tuple[float, np.ndarray]:
+    """½ Σ ρ(‖r‖²/σ²) and the IRLS weights ρ'(‖r‖²/σ²)/σ² of the (M, 2) pixel residuals (σ: each
+    observation's pixel standard deviation, ``inverse_variance`` = 1/σ², default 1)."""
     sq = np.einsum("mk,mk->m", residuals, residuals)
+    if inverse_variance is not None:
+        sq = sq * inverse_variance
     rho, d1, _ = loss.evaluate(sq)
     rho = np.where(valid, rho, 0.0)
-    return 0.5 * float(rho.sum()), np.where(valid, d1, 0.0)
+    weights = np.where(valid, d1, 0.0)
+    if inverse_variance is not None:
+        weights = weights * inverse_variance
+    return 0.5 * float(rho.sum()), weights
 
 
 def bundle_adjust(problem: BundleProblem, options: BundleOptions | None = None) -> BundleSummary:
@@ -282,6 +291,8 @@ class _Linearized:
     prior_terms: list
     cost: float
     parameter_norm: float
+    point_prior_terms: tuple | None = None
+    intrinsic_prior_residuals: np.ndarray | None = None
 
 
 class _MetricBundle:
@@ -299,6 +310,10 @@ class _MetricBundle:
             np.where(self.obs_point >= 0, self.obs_point, self.num_free_points), self.num_free_points + 1)
         self.point_ptr = point_ptr[:self.num_free_points + 1]
         self.priors = _Priors(problem, layout, options.prior_loss)
+        self.point_priors = PointPriors(problem, layout, options.prior_loss)
+        self.intrinsic_priors = IntrinsicPriors(problem, layout)
+        sigma = problem.observation_sigma
+        self.inverse_variance = None if sigma is None else 1.0 / (sigma * sigma)
         self.solver = options.linear_solver
         if self.solver == "auto":
             D = layout.num_camera_params
@@ -311,21 +326,25 @@ class _MetricBundle:
     def linearize(self, state: _State) -> _Linearized:
         lin = linearize(self.problem, self.layout, state.rotations, state.translations, state.points,
                         state.intrinsics)
-        cost, weights = _cost_and_weights(lin.residuals, lin.valid, self.options.loss)
+        cost, weights = _cost_and_weights(lin.residuals, lin.valid, self.options.loss, self.inverse_variance)
         prior_terms, prior_cost = self.priors.evaluate(state.rotations, state.translations)
-        cost += prior_cost
+        point_terms, point_cost = self.point_priors.evaluate(state.points)
+        intrinsic_residuals, intrinsic_cost = self.intrinsic_priors.evaluate(state.intrinsics)
+        cost += prior_cost + point_cost + intrinsic_cost
         x_norm = float(np.sqrt(np.sum(state.translations**2) + np.sum(state.points[self.free_points] ** 2)
                                + sum(float(np.sum(p**2)) for p in state.intrinsics)))
-        return _Linearized(lin, weights, prior_terms, cost, x_norm)
+        return _Linearized(lin, weights, prior_terms, cost, x_norm, point_terms, intrinsic_residuals)
 
     def damped_system(self, at: _Linearized, radius: float) -> SchurSystem:
         lin, layout, options = at.lin, self.layout, self.options
         U0, g0 = self.priors.normal_equations(at.prior_terms, layout.num_camera_params)
+        U0, g0 = self.intrinsic_priors.add_to(at.intrinsic_prior_residuals, U0, g0)
+        V0, g_p0 = self.point_priors.normal_equations(at.point_prior_terms, self.num_free_points)
         if self.iterative:
             Vinv, g_p, g_c, damping = point_blocks(
                 lin.residuals, at.weights, lin.camera_jacobian, layout.obs_index, lin.point_jacobian, self.obs_point,
                 layout.num_camera_params, self.num_free_points, 1.0 / radius, options.min_diagonal,
-                options.max_diagonal, U0.diagonal(), g0)
+                options.max_diagonal, U0.diagonal(), g0, V0, g_p0)
             return SchurSystem(Vinv, g_p, g_c, damping=damping, U0=U0)
         if self.solver == "sparse_schur":
             if self.pattern is None:
@@ -334,12 +353,12 @@ class _MetricBundle:
             S, rhs, Vinv, g_p, g_c = sparse_reduced_camera_system(
                 lin.residuals, at.weights, lin.camera_jacobian, layout.obs_index, lin.point_jacobian, self.obs_point,
                 self.point_ptr, self.point_obs, layout.num_camera_params, self.num_free_points, 1.0 / radius,
-                options.min_diagonal, options.max_diagonal, U0, g0, self.pattern)
+                options.min_diagonal, options.max_diagonal, U0, g0, self.pattern, V0, g_p0)
             return SchurSystem(Vinv, g_p, g_c, S=S, rhs=rhs)
         S, rhs, Vinv, g_p, g_c = reduced_camera_system(
             lin.residuals, at.weights, lin.camera_jacobian, layout.obs_index, lin.point_jacobian, self.obs_point,
             self.point_ptr, self.point_obs, layout.num_camera_params, self.num_free_points, 1.0 / radius,
-            options.min_diagonal, options.max_diagonal, U0.toarray(), g0)
+            options.min_diagonal, options.max_diagonal, U0.toarray(), g0, V0, g_p0)
         return SchurSystem(Vinv, g_p, g_c, S=S, rhs=rhs)
 
     def solve(self, at: _Linearized, system: SchurSystem) -> SchurStep | None:
@@ -358,6 +377,8 @@ class _MetricBundle:
         predicted = model_cost_decrease(lin.residuals, at.weights, lin.camera_jacobian, layout.obs_index,
                                         lin.point_jacobian, self.obs_point, delta_cam, delta_pt)
         predicted += self.priors.model_decrease(at.prior_terms, delta_cam)
+        predicted += self.point_priors.model_decrease(at.point_prior_terms, delta_pt)
+        predicted += self.intrinsic_priors.model_decrease(at.intrinsic_prior_residuals, delta_cam)
         return SchurStep(delta_cam, delta_pt, predicted)
 
     def apply(self, state: _State, step: SchurStep) -> _State:
@@ -367,8 +388,11 @@ class _MetricBundle:
         trial = linearize(self.problem, self.layout, candidate.rotations, candidate.translations, candidate.points,
                           candidate.intrinsics, jacobians=False)
         # observations that became invalid count as outliers at the largest residual seen (no free lunch)
-        new_cost, _ = _cost_and_weights(trial.residuals, trial.valid & at.lin.valid, self.options.loss)
-        return new_cost + self.priors.evaluate(candidate.rotations, candidate.translations, jacobians=False)[1]
+        new_cost, _ = _cost_and_weights(trial.residuals, trial.valid & at.lin.valid, self.options.loss,
+                                        self.inverse_variance)
+        return (new_cost + self.priors.evaluate(candidate.rotations, candidate.translations, jacobians=False)[1]
+                + self.point_priors.evaluate(candidate.points)[1]
+                + self.intrinsic_priors.evaluate(candidate.intrinsics)[1])
 
 
 def _bundle_adjust(problem: BundleProblem, layout: ParameterLayout, options: BundleOptions) -> BundleSummary:

@@ -27,8 +27,8 @@ from photogram.commands._common import (
 )
 
 __all__ = ["ConfigDefaultsFormatter", "add_config_option", "add_dense_options", "add_feature_options",
-           "add_intrinsics_options", "add_match_options", "add_thermal_options", "add_verbosity_options",
-           "add_workers_options", "config_from_args"]
+           "add_gcp_options", "add_intrinsics_options", "add_match_options", "add_thermal_options",
+           "add_verbosity_options", "add_workers_options", "config_from_args"]
 
 _PLACEHOLDER = re.compile(r"\{=([a-z_.]+)\}")
 
@@ -88,7 +88,10 @@ def add_feature_options(p: argparse.ArgumentParser) -> None:
                         "calibration, an Agisoft Metashape calibration XML, a Strecha .camera, a Middlebury "
                         "_par.txt or a 3x3 K text file (a file with an image size is rescaled to the images)")
     p.add_argument("--camera-per-image", action="store_true", default=None,
-                   help="one camera per image instead of shared")
+                   help="one camera per image instead of one per camera model, lens focal length and image size")
+    p.add_argument("--sensor-width", type=positive_float, default=None, metavar="MM",
+                   help="sensor width in mm along the long image side, for the focal length from EXIF when the "
+                        "camera is not in the built-in table and its EXIF has no focal-plane resolution")
     p.add_argument("--max-image-size", type=nonnegative_int, default=None, metavar="PX",
                    help="longest image side for feature detection, in pixels (default {=features.sift.max_image_size}; "
                         "0: full size)")
@@ -182,9 +185,56 @@ def add_intrinsics_options(p: argparse.ArgumentParser) -> None:
                         "1.5-2)")
     p.add_argument("--no-gps-priors", action="store_true", default=None,
                    help="map without the EXIF GPS priors (the model is still georegistered to them by a Sim3)")
-    p.add_argument("--mapper", choices=("incremental", "global"), default=None,
+    p.add_argument("--mapper", choices=("auto", "incremental", "global"), default=None,
                    help="incremental: one image at a time (COLMAP's); global: all rotations, then all positions, "
-                        "then one adjustment (GLOMAP's; faster on large sets); default {=mapping.mapper}")
+                        "then one adjustment (GLOMAP's; faster on large sets); auto: global when the images carry "
+                        "GPS (a survey), else incremental; default {=mapping.mapper}")
+
+
+def add_gcp_options(p: argparse.ArgumentParser) -> None:
+    """Ground control points in bundle adjustment (``--gcp FILE`` and its settings)."""
+    g = p.add_argument_group("ground control points (--gcp)")
+    g.add_argument("--gcp", type=existing_file, default=None, metavar="FILE",
+                   help="ground control points (OpenDroneMap gcp_list.txt or a Metashape markers XML): after mapping "
+                        "the model is brought into their frame and adjusted with them; check points are reported "
+                        "(reports/gcp.json)")
+    g.add_argument("--gcp-sigma", type=_gcp_sigma, default=None, metavar="S|H,V|X,Y,Z",
+                   help="standard deviation of the surveyed positions in metres: one value, horizontal,vertical or "
+                        "x,y,z (default {=georeferencing.control_points.sigma_m})")
+    g.add_argument("--gcp-fixed", action=argparse.BooleanOptionalAction, default=None,
+                   help="hold the control points at their surveyed positions instead of weighting them (default: "
+                        "weighted)")
+    g.add_argument("--gcp-pixel-sigma", type=positive_float, default=None, metavar="PX",
+                   help="standard deviation of their image measurements, pixels (default "
+                        "{=georeferencing.control_points.pixel_sigma}; tie points count with 1 px)")
+    g.add_argument("--checkpoints", type=_labels, default=None, metavar="LABELS",
+                   help="comma-separated labels held out of the adjustment as check points (e.g. P2,P4,P6; '' for "
+                        "none)")
+    g.add_argument("--gcp-leave-one-out", action=argparse.BooleanOptionalAction, default=None,
+                   help="also one adjustment per control point holding it out: each point's error as a check point "
+                        "(default: off)")
+    g.add_argument("--gcp-refine-intrinsics", choices=("mapping", "refine", "fixed"), default=None,
+                   help="intrinsics in the control-point adjustment: as the mapping refined them, refined (focal "
+                        "length and distortion) with the control points, or fixed (default "
+                        "{=georeferencing.control_points.refine_intrinsics})")
+
+
+def _gcp_sigma(text: str):
+    from photogram.geo import parse_gps_accuracy
+
+    try:
+        return parse_gps_accuracy(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err).replace("GPS accuracy", "GCP sigma")
+                                         .replace("east, north, up", "x, y, z")) from None
+
+
+def _labels(text: str) -> tuple[str, ...]:
+    """Comma-separated point labels ('' or spaces only: none)."""
+    labels = [label.strip() for label in text.split(",")]
+    if any(not label for label in labels) and text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r}: give comma-separated point labels, e.g. P2,P4")
+    return tuple(label for label in labels if label)
 
 
 def add_dense_options(p: argparse.ArgumentParser) -> None:
@@ -231,6 +281,7 @@ def config_updates(args: argparse.Namespace) -> dict[str, Any]:
     put(given("camera"), "features.camera_file")
     if given("camera_per_image"):
         updates["features.single_camera"] = False
+    put(given("sensor_width"), "features.sensor_width_mm")
     put(given("max_image_size"), "features.sift.max_image_size", "features.harris.max_image_size")
     put(given("max_features"), "features.sift.max_num_features", "features.harris.max_num_features")
     put(given("features"), "features.detector")
@@ -263,6 +314,16 @@ def config_updates(args: argparse.Namespace) -> dict[str, Any]:
     put(given("mapper"), "mapping.mapper")
     if given("no_gps_priors"):
         updates["georeferencing.gps_priors"] = False
+    if given("gcp"):
+        from pathlib import Path
+
+        updates["georeferencing.gcp_file"] = str(Path(given("gcp")).resolve())  # a later `map` runs elsewhere
+    put(given("gcp_sigma"), "georeferencing.control_points.sigma_m")
+    put(given("gcp_fixed"), "georeferencing.control_points.fixed")
+    put(given("gcp_pixel_sigma"), "georeferencing.control_points.pixel_sigma")
+    put(given("checkpoints"), "georeferencing.control_points.checkpoints")
+    put(given("gcp_leave_one_out"), "georeferencing.control_points.leave_one_out")
+    put(given("gcp_refine_intrinsics"), "georeferencing.control_points.refine_intrinsics")
     put(given("dense"), "dense.enabled")
     put(given("dense_size"), "dense.options.max_image_size")
     put(given("dense_neighbours"), "dense.options.neighbours.max_neighbours")

@@ -393,6 +393,11 @@ class ExifInfo:
         gimbal_yaw_deg, gimbal_pitch_deg, gimbal_roll_deg: camera gimbal angles in degrees from the
             XMP packet drones write (DJI ``drone-dji:GimbalYawDegree`` etc.: yaw clockwise from north,
             pitch −90 looking straight down), when present.
+        airframe_yaw_deg, airframe_pitch_deg, airframe_roll_deg: the aircraft's attitude in degrees
+            from the autopilot's XMP (senseFly ``sensefly:Heading``/``PitchAngle``/``RollAngle``, DJI
+            ``drone-dji:FlightYawDegree`` etc.): heading clockwise from north, pitch nose up, roll
+            right wing down. A camera fixed to the airframe (no gimbal) looks along it up to an unknown
+            mounting rotation (:mod:`photogram.attitude` estimates it).
     """
 
     make: str | None = None
@@ -412,6 +417,9 @@ class ExifInfo:
     gimbal_yaw_deg: float | None = None
     gimbal_pitch_deg: float | None = None
     gimbal_roll_deg: float | None = None
+    airframe_yaw_deg: float | None = None
+    airframe_pitch_deg: float | None = None
+    airframe_roll_deg: float | None = None
 
     @property
     def has_gps(self) -> bool:
@@ -475,20 +483,34 @@ def _dms_to_degrees(value: object, ref: object) -> float | None:
     return -abs(degrees) if ref_str in ("S", "W") else degrees
 
 
-_XMP_GIMBAL = re.compile(rb"drone-dji:Gimbal(Yaw|Pitch|Roll)Degree\s*(?:=\s*\"|>)\s*([-+0-9.eE]+)")
+#: Version of what :func:`read_exif` extracts; a workspace's EXIF records of another version are read
+#: again (a record made before the XMP attitude was read lacks it).
+EXIF_READER_VERSION = 2
+
+#: XMP attitude tags -> ExifInfo field: DJI gimbal and flight angles, senseFly autopilot angles.
+_XMP_ATTITUDE_TAGS = {
+    b"drone-dji:GimbalYawDegree": "gimbal_yaw_deg", b"drone-dji:GimbalPitchDegree": "gimbal_pitch_deg",
+    b"drone-dji:GimbalRollDegree": "gimbal_roll_deg", b"drone-dji:FlightYawDegree": "airframe_yaw_deg",
+    b"drone-dji:FlightPitchDegree": "airframe_pitch_deg", b"drone-dji:FlightRollDegree": "airframe_roll_deg",
+    b"sensefly:Heading": "airframe_yaw_deg", b"sensefly:PitchAngle": "airframe_pitch_deg",
+    b"sensefly:RollAngle": "airframe_roll_deg",
+}
+_XMP_ATTITUDE = re.compile(rb"(" + b"|".join(re.escape(t) for t in _XMP_ATTITUDE_TAGS) +
+                           rb")\s*(?:=\s*[\"']|>)\s*([-+0-9.eE]+)")
 
 
-def _xmp_gimbal(xmp: object) -> dict[str, float]:
-    """Gimbal angles (degrees) of a DJI-style XMP packet, attribute or element form."""
+def _xmp_attitude(xmp: object) -> dict[str, float]:
+    """Attitude angles (degrees) of a drone's XMP packet, attribute (``tag="1.5"``) or element
+    (``<tag>1.5</tag>``) form: the :data:`_XMP_ATTITUDE_TAGS` fields found."""
     if isinstance(xmp, str):
         xmp = xmp.encode("utf-8", "replace")
     if not isinstance(xmp, bytes):
         return {}
     out = {}
-    for axis, value in _XMP_GIMBAL.findall(xmp):
+    for tag, value in _XMP_ATTITUDE.findall(xmp):
         number = _as_float(value.decode("ascii", "replace"))
         if number is not None:
-            out[f"gimbal_{axis.decode().lower()}_deg"] = number
+            out.setdefault(_XMP_ATTITUDE_TAGS[tag], number)
     return out
 
 
@@ -525,7 +547,7 @@ def read_exif(path: PathLike) -> ExifInfo:
                     ifd0 = dict(exif)
                     exif_ifd = dict(exif.get_ifd(_TAG_EXIF_IFD))
                     gps_ifd = dict(exif.get_ifd(_TAG_GPS_IFD))
-                    gimbal = _xmp_gimbal(im.info.get("xmp") or im.info.get("XML:com.adobe.xmp"))
+                    attitude = _xmp_attitude(im.info.get("xmp") or im.info.get("XML:com.adobe.xmp"))
                 except Exception as err:  # a broken EXIF block must not lose the image
                     broken = err
     except UnidentifiedImageError as err:
@@ -569,7 +591,7 @@ def read_exif(path: PathLike) -> ExifInfo:
         gps_longitude=_dms_to_degrees(gps_ifd.get(_GPS_LON), gps_ifd.get(_GPS_LON_REF)),
         gps_altitude=altitude,
         datetime_original=dt,
-        **gimbal,
+        **attitude,
     )
 
 
@@ -623,6 +645,20 @@ _SENSOR_WIDTHS = [
     ("DJI", "FC300X", 6.17),  # Phantom 3 Professional
     ("DJI", "FC220", 6.17),  # Mavic Pro
     ("DJI", "FC6520", 17.3),  # Zenmuse X5S, micro four thirds
+    ("DJI", "FC6310R", 13.2),  # Phantom 4 RTK, 1"
+    ("DJI", "FC2103", 6.17),  # Mavic Air, 1/2.3"
+    ("DJI", "FC7203", 6.17),  # Mavic Mini, 1/2.3"
+    ("DJI", "FC3411", 13.2),  # Air 2S, 1"
+    ("DJI", "L2D-20c", 17.3),  # Mavic 3 (Hasselblad), four thirds
+    ("DJI", "M3E", 17.3),  # Mavic 3 Enterprise, four thirds
+    ("DJI", "ZenmuseP1", 35.9),  # full frame survey camera
+    ("senseFly", "S.O.D.A.", 13.2),  # eBee survey camera, 1"
+    ("Canon", "PowerShot ELPH 300 HS", 6.16),  # = IXUS 220 HS, 1/2.3" (the ODM Seneca survey camera)
+    ("Canon", "IXUS 220 HS", 6.16),
+    ("GoPro", "HERO4 Black", 6.17),  # 1/2.3"
+    ("GoPro", "HERO5 Black", 6.17),
+    ("SONY", "DSC-RX1RM2", 35.9),
+    ("SONY", "DSC-WX220", 6.17),  # 1/2.3"
     ("Workswell", "WIRIS Pro", 10.88),  # 640 px x 17 µm microbolometer (Thermitage TIR)
 ]
 
@@ -646,14 +682,25 @@ def default_focal_px(width: int, height: int) -> float:
     return 1.2 * max(width, height)
 
 
-def focal_length_px_from_exif(
-    exif: ExifInfo,
-    width: int,
-    height: int,
-    sensor_width_mm: float | None = None,
-    equivalent_35mm: str = "diagonal",
-) -> float | None:
-    """Focal length in pixels of an image from its EXIF, or None when EXIF cannot tell.
+@dataclass(frozen=True)
+class ExifFocal:
+    """A focal length from EXIF and how it was found.
+
+    Attributes:
+        focal_px: focal length in pixels of the image as used.
+        rule: "sensor-width" (the user's), "35mm-equivalent", "focal-plane" or "sensor-database".
+        note: a sentence for the log when the EXIF describes another frame than the file (the
+            focal-plane tags of a resized image: scaled), else "".
+    """
+
+    focal_px: float
+    rule: str
+    note: str = ""
+
+
+def exif_focal(exif: ExifInfo, width: int, height: int, sensor_width_mm: float | None = None,
+               equivalent_35mm: str = "diagonal") -> ExifFocal | None:
+    """Focal length in pixels of an image from its EXIF, with the rule used; None when EXIF cannot tell.
 
     The first rule that applies wins (COLMAP ``Bitmap::ExifFocalLength``, with a user sensor width
     put first because it is the most specific information):
@@ -664,17 +711,20 @@ def focal_length_px_from_exif(
        frame); with ``"width"`` (older COLMAP/openMVG) ``f35 / 36 * max(width, height)``. The two agree
        for 3:2 images; for 4:3 phone images the diagonal rule is closer (Leuven, iPhone 6: 629 px
        vs 605 px for a calibrated 651 px). Note f35 is an integer in EXIF, so this rule is ~2 % coarse.
-    3. FocalLength and FocalPlaneXResolution present: ``f_mm * px_per_mm``, scaled by
-       ``max(width, height) / max(exif.width, exif.height)`` when the image was resized after capture.
-    4. FocalLength and the camera in :data:`SENSOR_WIDTHS_MM`: ``f_mm / sensor_width * max(width, height)``.
+    3. FocalLength and FocalPlaneXResolution present: ``f_mm * px_per_mm``, where the focal-plane
+       resolution describes the frame of the EXIF ``width`` x ``height`` (PixelX/YDimension): when the
+       file is another size (resized after capture, e.g. 4000x3000 -> 3600x2700 by the geotagging
+       software) the result is scaled by ``max(width, height) / max(exif.width, exif.height)``, and
+       the note says so (and warns when the aspect ratios differ: a crop, whose focal the scaling
+       cannot know). Without the EXIF size the file is taken as the sensor's frame.
+    4. FocalLength and the camera in :data:`SENSOR_WIDTHS_MM` (or a user database, see
+       :func:`lookup_sensor_width_mm`): ``f_mm / sensor_width * max(width, height)``.
 
     Args:
         exif: from :func:`read_exif`.
         width, height: the size of the image as it will be used (pixels).
         sensor_width_mm: the sensor width along the long image side, if known.
         equivalent_35mm: "diagonal" or "width", see rule 2.
-    Returns:
-        focal length in pixels (> 0) or None; use :func:`default_focal_px` then.
     """
     if equivalent_35mm not in ("diagonal", "width"):
         raise ValueError(f"equivalent_35mm must be 'diagonal' or 'width', got {equivalent_35mm!r}")
@@ -686,20 +736,38 @@ def focal_length_px_from_exif(
         if not sensor_width_mm > 0:
             raise ValueError(f"sensor_width_mm must be positive, got {sensor_width_mm}")
         if f_mm:
-            return f_mm / sensor_width_mm * max_size
+            return ExifFocal(f_mm / sensor_width_mm * max_size, "sensor-width")
     if exif.focal_length_35mm:
         if equivalent_35mm == "diagonal":
-            return exif.focal_length_35mm / 43.27 * math.hypot(width, height)
-        return exif.focal_length_35mm / 36.0 * max_size
+            return ExifFocal(exif.focal_length_35mm / 43.27 * math.hypot(width, height), "35mm-equivalent")
+        return ExifFocal(exif.focal_length_35mm / 36.0 * max_size, "35mm-equivalent")
     if f_mm and exif.focal_plane_x_res:
-        scale = 1.0
-        if exif.width and exif.height:
+        scale, note = 1.0, ""
+        if exif.width and exif.height and (exif.width, exif.height) != (width, height):
             scale = max_size / max(exif.width, exif.height)
-        return f_mm * exif.focal_plane_x_res * scale
+            note = (f"the EXIF focal-plane resolution describes a {exif.width}x{exif.height} frame, not the "
+                    f"file's {width}x{height} (resized after capture): focal scaled by {scale:.4g}")
+            if abs(exif.width / exif.height - width / height) > 0.01 * (width / height):
+                note += (" (the aspect ratios differ: if the file is a crop, not a resize, this focal is wrong;"
+                         " give --camera or --sensor-width)")
+        return ExifFocal(f_mm * exif.focal_plane_x_res * scale, "focal-plane", note)
     table_width = lookup_sensor_width_mm(exif.make, exif.model)
     if f_mm and table_width:
-        return f_mm / table_width * max_size
+        return ExifFocal(f_mm / table_width * max_size, "sensor-database")
     return None
+
+
+def focal_length_px_from_exif(
+    exif: ExifInfo,
+    width: int,
+    height: int,
+    sensor_width_mm: float | None = None,
+    equivalent_35mm: str = "diagonal",
+) -> float | None:
+    """Focal length in pixels of an image from its EXIF (:func:`exif_focal`'s rules), or None when EXIF
+    cannot tell; use :func:`default_focal_px` then."""
+    found = exif_focal(exif, width, height, sensor_width_mm, equivalent_35mm)
+    return found.focal_px if found is not None else None
 
 
 # ---------------------------------------------------------------------------------------- resizing

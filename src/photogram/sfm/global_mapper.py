@@ -326,6 +326,10 @@ def global_mapping(cameras: dict[int, Camera], images: dict[int, Image],
         for image_id in rec.registered_image_ids():
             report.registered[image_id] = k
         report.registration_order[k] = [i for i in mapper.order if rec.images[i].registered]
+        if mapper.focal_held:
+            report.focal_held[k] = mapper.focal_held
+        if mapper.attitude_fit is not None:
+            report.attitude[k] = mapper.attitude_fit.to_dict()
     _explain_unregistered(images, geometries, graph, models, report)
     report.seconds["total"] = time.perf_counter() - start
     return recs, report

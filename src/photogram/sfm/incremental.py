@@ -61,6 +61,16 @@ class MapperOptions:
         tri_min_angle_deg: a new point needs this triangulation angle (largest over its views).
         max_reproj_error_px: observations above this are dropped (triangulation and filtering).
         refine_focal, refine_extra, refine_principal_point: intrinsics refined by bundle adjustment.
+        flat_nadir_focal: with ``refine_focal``, what a global adjustment does with the focal length
+            of a model that is flat and seen from above (:mod:`photogram.sfm.flat_nadir`), where the
+            focal and the flying height are one unknown: "prior" refines it with a Gaussian prior at
+            its initial (EXIF) value of σ ``flat_nadir_focal_sigma`` × that value (the data still move
+            it where they can tell), "fixed" keeps the initial value, "refine" refines it freely.
+        attitude_priors: with GPS priors and an XMP attitude (senseFly, DJI) on the images, every global
+            adjustment of a georeferenced model adds robust rotation priors from the attitudes: the
+            camera's mounting rotation and the attitude's accuracy (tilt and yaw σ) are fitted to the
+            registered images first (:func:`photogram.attitude.estimate_boresight`), so the priors say
+            what the metadata is worth, and the fit is reported (images the attitude contradicts named).
         ba_loss: robust loss of the bundle adjustments.
         global_ba_growth: after the model has grown by this fraction of images since the last full
             adjustment, run one (every registration while the model has at most
@@ -96,6 +106,9 @@ class MapperOptions:
     refine_focal: bool = True
     refine_extra: bool = True
     refine_principal_point: bool = False
+    flat_nadir_focal: str = "prior"
+    flat_nadir_focal_sigma: float = 0.02
+    attitude_priors: bool = True
     ba_loss: RobustLoss = field(default_factory=lambda: RobustLoss("cauchy", 1.0))
     global_ba_growth: float = 0.1
     small_model_images: int = 30
@@ -121,6 +134,8 @@ class MappingReport:
     attempts: dict[int, RegistrationAttempt] = field(default_factory=dict)  # best attempt of unregistered images
     merges: list[str] = field(default_factory=list)  # one line per merge of two models
     cycle_check: CycleConsistencyReport | None = None  # the pairs refused before mapping, and the cycle each broke
+    focal_held: dict[int, str] = field(default_factory=dict)  # model index -> why its focal lengths were held
+    attitude: dict[int, dict] = field(default_factory=dict)  # model index -> XMP attitude fit (photogram.attitude)
 
 
 def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
@@ -189,6 +204,10 @@ def incremental_mapping(cameras: dict[int, Camera], images: dict[int, Image],
         for image_id in rec.registered_image_ids():
             report.registered[image_id] = k
         report.registration_order[k] = [i for i in mapper.order if rec.images[i].registered]
+        if mapper.focal_held:
+            report.focal_held[k] = mapper.focal_held
+        if mapper.attitude_fit is not None:
+            report.attitude[k] = mapper.attitude_fit.to_dict()
     connected = {i for pair, g in geometries.items() if g.num_inliers for i in pair}
     for image_id in map(int, image_ids):
         if image_id in report.registered:

@@ -142,6 +142,9 @@ class IncrementalMapper:
         self.deregistered: dict[int, int] = {}
         self.initial_pair: tuple[int, int] | None = None
         self.by_pnp: set[int] = set()  # images this mapper registered by PnP (the ones it re-checks)
+        self.initial_focal = {int(c): float(camera.focal_length) for c, camera in cameras.items()}
+        self.focal_held: str | None = None  # why the focal lengths are held (flat nadir), once they are
+        self.attitude_fit = None  # the XMP attitudes against the registered rotations (photogram.attitude)
 
     # ------------------------------------------------------------------ tracks and points
 
@@ -404,9 +407,62 @@ class IncrementalMapper:
         if priors is not None and not (priors_apply(self.rec, priors) and align_to_priors(self.rec, priors)):
             priors = None
         iterations = options.ba_max_iterations if final else options.ba_intermediate_iterations
+        mode = self._flat_nadir_focal()
+        focal_priors = ({c: (f, options.flat_nadir_focal_sigma) for c, f in self.initial_focal.items()}
+                        if mode == "prior" else None)
+        rotation_priors = None
+        if priors is not None and options.attitude_priors and getattr(priors, "attitudes", None):
+            from photogram.attitude import fit_attitudes
+
+            self.attitude_fit = fit_attitudes(self.rec, priors.attitudes)
+            if self.attitude_fit is not None:
+                sigma = np.radians(self.attitude_fit.sigma_deg)
+                rotation_priors = {int(i): (R, sigma) for i, R in zip(self.attitude_fit.image_ids,
+                                                                      self.attitude_fit.predicted, strict=True)}
         adjust_reconstruction(self.rec, BundleOptions(loss=options.ba_loss, max_iterations=iterations),
-                              refine_focal=options.refine_focal, refine_principal_point=options.refine_principal_point,
-                              refine_extra=options.refine_extra, fix_gauge=True, position_priors=priors)
+                              refine_focal=options.refine_focal and mode != "fixed",
+                              refine_principal_point=options.refine_principal_point,
+                              refine_extra=options.refine_extra, fix_gauge=True, position_priors=priors,
+                              focal_priors=focal_priors, rotation_priors=rotation_priors)
+
+    def _flat_nadir_focal(self) -> str:
+        """How this global adjustment treats the focal lengths: "refine", or, once the model is a flat
+        block seen from above (:func:`photogram.sfm.flat_nadir.model_viewing_configuration`) and
+        ``options.flat_nadir_focal`` says so, "prior" (a Gaussian prior at the initial, EXIF, focal
+        length with σ = ``flat_nadir_focal_sigma`` of it) or "fixed" (back to the initial focal length
+        and kept). Said once in the log and in ``focal_held``; a model that stops being flat (new
+        views) is refined freely again."""
+        mode = self.options.flat_nadir_focal
+        if mode == "refine" or not self.options.refine_focal:
+            return "refine"
+        from photogram.sfm.flat_nadir import model_viewing_configuration
+
+        config = model_viewing_configuration(self.rec)
+        if config is None or not config.flat_nadir:
+            if self.focal_held is not None and config is not None:
+                logger.info("mapping: the model is no longer a flat nadir block (%s): focal lengths refined freely "
+                            "again", config.describe())
+                self.focal_held = None
+            return "refine"
+        first = self.focal_held is None
+        sigma = 100 * self.options.flat_nadir_focal_sigma
+        how = ("held at their initial (EXIF) values" if mode == "fixed" else
+               f"kept near their initial (EXIF) values by a prior of σ {sigma:g} %")
+        self.focal_held = (f"focal lengths {how}: the model is {config.describe()}, where focal length and "
+                           "flying height are one unknown")
+        if first:
+            drift = []
+            for camera_id, camera in self.rec.cameras.items():
+                initial = self.initial_focal.get(int(camera_id))
+                if initial is None:
+                    continue
+                drift.append(f"camera {camera_id}: {camera.focal_length:.1f} px, initial {initial:.1f} px")
+                if mode == "fixed":
+                    params = camera.params.copy()
+                    params[list(camera.focal_idxs)] = initial
+                    camera.params = params
+            logger.info("mapping: %s (%s)", self.focal_held, "; ".join(drift))
+        return mode
 
     def adjust_local(self, image_id: int) -> None:
         """Local BA (COLMAP): the new image and the registered images sharing most points with it."""
