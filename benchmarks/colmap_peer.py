@@ -84,3 +84,17 @@ def run_colmap(images: str, out: str, reader, extraction, matching, mapping, cam
         model.mkdir(exist_ok=True)
         best.write_binary(str(model))
     return {"times": times, "model": str(model) if best is not None else None, "num_models": len(recs)}
+
+
+def run_child(script: str | Path, *args: str) -> dict:
+    """Run ``script --child ARGS`` in a fresh Python (its own memory and threads, a clean numba state)
+    and return the JSON document its last stdout line holds; a failure raises with its stderr."""
+    import json
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, str(script), "--child", *args], capture_output=True, text=True,
+                          cwd=Path(script).parent)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{args[0]} failed:\n{proc.stderr[-3000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])

@@ -29,7 +29,6 @@ import argparse
 import json
 import resource
 import shutil
-import subprocess
 import sys
 import tempfile
 import time
@@ -176,11 +175,9 @@ def _child_colmap(database: str, images: str, out: str, fixed_intrinsics: str) -
 
 
 def _run_child(*args: str) -> dict:
-    proc = subprocess.run([sys.executable, __file__, "--child", *args], capture_output=True, text=True,
-                          cwd=Path(__file__).parent)
-    if proc.returncode != 0:
-        raise RuntimeError(f"{args[0]} failed:\n{proc.stderr[-3000:]}")
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+    from colmap_peer import run_child  # benchmarks/ is the script's folder, first on sys.path
+
+    return run_child(__file__, *args)
 
 
 # ----------------------------------------------------------------------------------------- the runs

@@ -847,6 +847,19 @@ class GeoreferencingStageReport(StageReport):
     summary: dict = field(default_factory=dict)
 
 
+def _georeferencing_done(workspace: Workspace, digest: str, report_path: Path, start: float):
+    """The georeferencing stage's report when it already ran with ``digest`` and its report reads back
+    (None: run it again)."""
+    if workspace.is_done("georeferencing", digest) and report_path.is_file():
+        try:
+            summary = json.loads(report_path.read_text())
+            return GeoreferencingStageReport("georeferencing", 0, len(workspace.model_indices()), {},
+                                             time.perf_counter() - start, summary)
+        except ValueError:
+            pass  # an unreadable report: georeferenced again
+    return None
+
+
 def run_georeferencing(workspace: Workspace, config: PipelineConfig | None = None, *,
                        models: list[Reconstruction] | None = None) -> GeoreferencingStageReport:
     """The georeferencing stage: every model of ``sparse/`` (or ``models``, the mapping stage's, changed in
@@ -877,13 +890,9 @@ def run_georeferencing(workspace: Workspace, config: PipelineConfig | None = Non
         return config_hash({"georeferencing": asdict(config.georeferencing), "priors": workspace.db.counts(),
                             "adjusted_with_priors": adjusted, "models": _models_digest(workspace)})
 
-    if workspace.is_done("georeferencing", digest()) and report_path.is_file():
-        try:
-            summary = json.loads(report_path.read_text())
-            return GeoreferencingStageReport("georeferencing", 0, len(workspace.model_indices()), {},
-                                             time.perf_counter() - start, summary)
-        except ValueError:
-            pass  # an unreadable report: georeferenced again
+    done = _georeferencing_done(workspace, digest(), report_path, start)
+    if done is not None:
+        return done
     models = models if models is not None else _read_models(workspace)
     models_before = _models_digest(workspace)
     georeferenced = georeference_models(models, priors, adjusted)
@@ -938,13 +947,9 @@ def _georeference_with_gcps(workspace: Workspace, config: PipelineConfig, models
         return config_hash({"georeferencing": asdict(geo), "gcp_file": file_digest, "models": _models_digest(workspace),
                             "mapping": asdict(config.mapper_options())})
 
-    if workspace.is_done("georeferencing", digest()) and report_path.is_file():
-        try:
-            summary = json.loads(report_path.read_text())
-            return GeoreferencingStageReport("georeferencing", 0, len(workspace.model_indices()), {},
-                                             time.perf_counter() - start, summary)
-        except ValueError:
-            pass  # an unreadable report: georeferenced again
+    done = _georeferencing_done(workspace, digest(), report_path, start)
+    if done is not None:
+        return done
     mapped_root = workspace.root / "gcp" / "mapped"
     written_by = ((workspace.stage_record("sparse_models") or {}).get("info") or {}).get("written_by")
     indices = workspace.model_indices()

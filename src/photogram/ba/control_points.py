@@ -409,8 +409,9 @@ def adjust_with_control_points(reconstruction, gcps, options: ControlPointOption
     """
     import dataclasses
 
+    from photogram.ba.reconstruction import write_back
     from photogram.ba.solver import BundleOptions
-    from photogram.geometry.rigid import Rigid3, Sim3, umeyama
+    from photogram.geometry.rigid import Sim3, umeyama
     from photogram.robust.losses import RobustLoss
 
     options = options or ControlPointOptions()
@@ -494,7 +495,7 @@ def adjust_with_control_points(reconstruction, gcps, options: ControlPointOption
     # the model, back in the survey frame
     shift = Sim3(1.0, np.eye(3), origin)
     final = adjusted.moved(shift)
-    _write_back(reconstruction, a, final, Rigid3)
+    write_back(reconstruction, a, final)
     return report
 
 
@@ -530,7 +531,8 @@ def _fallback(reconstruction, a, model: _Model, marks: _Marks, points: np.ndarra
     """No adjustment (``why``): the Sim3 of every usable point (control and check) is applied, with
     each point's leave-one-out error when there are 4 or more; without 3 usable points the model is
     left as it is."""
-    from photogram.geometry.rigid import Rigid3, umeyama
+    from photogram.ba.reconstruction import write_back
+    from photogram.geometry.rigid import umeyama
 
     points = np.sort(np.asarray(points, dtype=np.int64))
     report.warnings.append(f"{why}; falling back to a Sim3 onto the {len(points)} usable control and check points")
@@ -551,16 +553,6 @@ def _fallback(reconstruction, a, model: _Model, marks: _Marks, points: np.ndarra
     else:
         report.method = f"Sim3 to control and check points (fallback: {why}); residuals of the fit"
     report.world_from_model = sim
-    _write_back(reconstruction, a, moved, Rigid3)
+    write_back(reconstruction, a, moved)
     return report
-
-
-def _write_back(reconstruction, a, model: _Model, Rigid3) -> None:
-    """Poses, points and intrinsics of ``model`` into ``reconstruction`` (arrays ``a`` give the ids)."""
-    for k, image_id in enumerate(a.image_ids):
-        reconstruction.images[int(image_id)].cam_from_world = Rigid3(model.rotations[k], model.translations[k])
-    for k, point_id in enumerate(a.point3d_ids):
-        reconstruction.points3d[int(point_id)].xyz = model.points[k].copy()
-    for camera, adjusted in zip(a.cameras, model.cameras, strict=True):
-        camera.params = adjusted.params.copy()
 

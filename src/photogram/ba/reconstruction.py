@@ -73,13 +73,20 @@ def adjust_reconstruction(reconstruction: Reconstruction, options: BundleOptions
     if fix_gauge and not fixed:
         problem.fix_gauge()
     summary = bundle_adjust(problem, options)
-    for k, image_id in enumerate(a.image_ids):
-        reconstruction.images[int(image_id)].cam_from_world = Rigid3(problem.rotations[k], problem.translations[k])
-    for k, point_id in enumerate(a.point3d_ids):
-        reconstruction.points3d[int(point_id)].xyz = problem.points[k].copy()
-    for camera, adjusted in zip(a.cameras, problem.cameras, strict=True):
-        camera.params = adjusted.params.copy()
+    write_back(reconstruction, a, problem)
     return summary
+
+
+def write_back(reconstruction: Reconstruction, arrays, solved) -> None:
+    """Copy a solved problem's poses, points and intrinsics (anything with ``rotations``, ``translations``,
+    ``points`` and ``cameras`` in the order of ``arrays``, the model's :meth:`Reconstruction.to_arrays`)
+    back into ``reconstruction``."""
+    for k, image_id in enumerate(arrays.image_ids):
+        reconstruction.images[int(image_id)].cam_from_world = Rigid3(solved.rotations[k], solved.translations[k])
+    for k, point_id in enumerate(arrays.point3d_ids):
+        reconstruction.points3d[int(point_id)].xyz = solved.points[k].copy()
+    for camera, adjusted in zip(arrays.cameras, solved.cameras, strict=True):
+        camera.params = adjusted.params.copy()
 
 
 def _add_focal_priors(problem: BundleProblem, camera_ids, focal_priors) -> None:
@@ -125,12 +132,7 @@ def _adjust_with_priors(reconstruction, options, priors, refine_focal, refine_pr
     if loss is not None:
         options = dataclasses.replace(options, prior_loss=loss)
     summary = bundle_adjust(problem, options)
-    for k, image_id in enumerate(a.image_ids):
-        reconstruction.images[int(image_id)].cam_from_world = Rigid3(problem.rotations[k], problem.translations[k])
-    for k, point_id in enumerate(a.point3d_ids):
-        reconstruction.points3d[int(point_id)].xyz = problem.points[k].copy()
-    for camera, adjusted in zip(a.cameras, problem.cameras, strict=True):
-        camera.params = adjusted.params.copy()
+    write_back(reconstruction, a, problem)
     return summary
 
 
