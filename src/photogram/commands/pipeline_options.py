@@ -90,8 +90,9 @@ def add_feature_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--camera-per-image", action="store_true", default=None,
                    help="one camera per image instead of one per camera model, lens focal length and image size")
     p.add_argument("--sensor-width", type=positive_float, default=None, metavar="MM",
-                   help="sensor width in mm along the long image side, for the focal length from EXIF when the "
-                        "camera is not in the built-in table and its EXIF has no focal-plane resolution")
+                   help="sensor width in mm along the long image side: the focal length in pixels is then the "
+                        "EXIF focal length (mm) / MM x the long side, before the 35 mm equivalent, the focal-plane "
+                        "tags and the built-in sensor table (for a camera missing from the table, or wrong tags)")
     p.add_argument("--max-image-size", type=nonnegative_int, default=None, metavar="PX",
                    help="longest image side for feature detection, in pixels (default {=features.sift.max_image_size}; "
                         "0: full size)")
