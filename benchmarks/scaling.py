@@ -71,7 +71,8 @@ def one(n: int, root: Path, compare: bool) -> dict:
         out["features_s"], out["features_cpu_s"] = time.perf_counter() - start, cpu_seconds() - cpu
         start, cpu = time.perf_counter(), cpu_seconds()
         config = PipelineConfig(matching=MatchConfig(pairs=f"gps:{K_NEIGHBOURS}", num_workers=2),
-                                mapping=MappingConfig(intrinsics="exif"))
+                                mapping=MappingConfig(intrinsics="exif", mapper="incremental"))  # the global
+        # mapper, the default for GPS surveys since issue 21, is measured on these surveys by global_sfm.py
         report = run_matching(ws, config)
         out["matching_s"], out["matching_cpu_s"] = time.perf_counter() - start, cpu_seconds() - cpu
         out["pairs"] = report.processed

@@ -109,13 +109,14 @@ def camera_group_key(exif: ExifInfo, camera: Camera) -> tuple:
     return (exif.make or "", exif.model or "", focal_mm, camera.width, camera.height)
 
 
-def _describe_camera(key: tuple, camera: Camera, prior: bool) -> str:
+def _describe_camera(key: tuple, camera: Camera, prior: bool, from_file: bool = False) -> str:
     make, model, focal_mm, width, height = key
     name = " ".join(part for part in (make, model if not model.startswith(make) else model[len(make):].strip())
                     if part) or "no EXIF make/model"
     lens = f", {focal_mm:g} mm" if focal_mm else ""
-    where = "from EXIF" if prior else "a default guess (no EXIF focal length)"
-    return f"{name}{lens}, {width}x{height}, f = {camera.focal_length:.1f} px {where}"
+    where = (" from the camera file" if from_file else " from EXIF" if prior else
+             ", a default guess (no EXIF focal length)")
+    return f"{name}{lens}, {width}x{height}, f = {camera.focal_length:.1f} px{where}"
 
 
 def duplicate_files(paths: list[Path]) -> dict[Path, Path]:
@@ -443,7 +444,8 @@ def run_features(workspace: Workspace, config: PipelineConfig | None = None, ima
                     camera_id = db.add_camera(camera, prior_focal_length=prior)
                     if config.single_camera:
                         shared[key] = camera_id
-                        logger.info(f"camera {camera_id}: {_describe_camera(key, camera, prior)} (first image {name})")
+                        described = _describe_camera(key, camera, prior, bool(config.camera_file))
+                        logger.info(f"camera {camera_id}: {described} (first image {name})")
                     found = None if config.camera_file else exif_focal(metadata.exif(name), camera.width, camera.height,
                                                                        sensor_width_mm=config.sensor_width_mm)
                     if found is not None and found.note:

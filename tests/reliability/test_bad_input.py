@@ -112,9 +112,11 @@ def test_other_image_size_gets_its_own_camera(tmp_path, caplog) -> None:
     _arc_views(_room(5), folder, ["a.png", "b.png", "c.png", "d.png"])
     big = Camera("PINHOLE", 640, 480, [520.0, 520.0, 320.0, 240.0])
     _arc_views(_room(5), folder, ["z-big.png"], angles=[0.1], camera=big)
-    with caplog.at_level(logging.WARNING):
+    with caplog.at_level(logging.INFO, logger="photogram.pipeline"):
         _, models, _ = _reconstruct(folder, tmp_path / "ws")
-    assert "z-big.png is 640x480, unlike the 480x360 of the other images" in caplog.text
+    cameras = [r.getMessage() for r in caplog.records if r.getMessage().startswith("camera ")]
+    assert len(cameras) == 2, cameras  # said once per camera, not once per image
+    assert "480x360" in cameras[0] and "640x480" in cameras[1] and "(first image z-big.png)" in cameras[1]
     with ColmapDatabase(tmp_path / "ws" / "database.db", readonly=True) as db:
         sizes = sorted((c.width, c.height) for c in db.cameras().values())
     assert sizes == [(480, 360), (640, 480)]
