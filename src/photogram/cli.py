@@ -102,7 +102,10 @@ def _interrupts(command: str):
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        # after a first Ctrl-C, ``again`` stays: a second one while the process winds down (the message,
+        # the pools' and threads' shutdown at exit) still exits at once with 130, not killed by SIGINT
+        if signal.getsignal(signal.SIGINT) is not again:
+            signal.signal(signal.SIGINT, previous)
 
 
 def main(argv: list[str] | None = None) -> int:
