@@ -59,7 +59,7 @@ def test_viewer_without_webgl_says_so_in_the_page(room_workspace, tmp_path) -> N
 
 
 def test_fountain_report_in_chromium(tmp_path) -> None:
-    """fountain-P11 reconstructed (at 1000 px for time), evaluated, reported and opened in Chromium."""
+    """fountain-P11 reconstructed (at 700 px for time), evaluated, reported and opened in Chromium."""
     from photogram.cli import main
     from photogram.datasets.strecha import shared_data_dir
 
@@ -68,7 +68,7 @@ def test_fountain_report_in_chromium(tmp_path) -> None:
         pytest.skip(f"real dataset {scene} not found (set PHOTOGRAM_DATA)")
     ws = tmp_path / "fountain"
     assert main(["reconstruct", str(scene / "images"), "-o", str(ws), "--camera",
-                 str(scene / "gt_dense_cameras" / "0000.jpg.camera"), "--max-image-size", "1000", "--quiet"]) == 0
+                 str(scene / "gt_dense_cameras" / "0000.jpg.camera"), "--max-image-size", "700", "--quiet"]) == 0
     assert main(["evaluate", str(ws), "--gt", f"strecha:{scene / 'gt_dense_cameras'}"]) == 0
     report = write_report(ws)
     page = report.read_text()
