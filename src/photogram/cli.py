@@ -137,5 +137,26 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
 
+def entry() -> None:
+    """The ``photogram`` command (and ``python -m photogram.cli``): :func:`main`, then exit with its code.
+    After a Ctrl-C (130) the process leaves at once, without the interpreter's finalisation: by then every
+    stage has closed its workspace and pools, and a second Ctrl-C during a slow finalisation (numba and
+    LLVM tearing down, seconds on a busy machine, with Python's own handlers reset) would otherwise kill
+    it by SIGINT instead of the exit code 130 scripts test for."""
+    code = main()
+    if code == 130:
+        import logging
+        import multiprocessing
+        import os
+
+        for child in multiprocessing.active_children():  # nothing may outlive the run
+            child.kill()
+        logging.shutdown()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()
