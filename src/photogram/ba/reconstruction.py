@@ -89,6 +89,29 @@ def write_back(reconstruction: Reconstruction, arrays, solved) -> None:
         camera.params = adjusted.params.copy()
 
 
+def _add_rotation_priors(problem: BundleProblem, a, rotation_priors) -> None:
+    """Pose priors of the images in ``rotation_priors`` (image id -> (R, (3,) σ rad)), all at once: the
+    rotation part with those σ, the centre part at the current centre with σ 10⁶ model units (it says
+    nothing); the covariance is diagonal, so its square-root information is diag(1/σ)."""
+    if not rotation_priors:
+        return
+    rows = [k for k, i in enumerate(a.image_ids) if int(i) in rotation_priors]
+    if not rows:
+        return
+    rows = np.asarray(rows, dtype=np.int64)
+    ids = [int(a.image_ids[k]) for k in rows]
+    rotation = np.array([rotation_priors[i][0] for i in ids], dtype=np.float64)
+    sigma = np.array([rotation_priors[i][1] for i in ids], dtype=np.float64).reshape(-1, 3)
+    centre = -np.einsum("qji,qj->qi", a.rotations[rows], a.translations[rows])  # −Rᵀt
+    information = np.zeros((len(rows), 6, 6))
+    information[:, [0, 1, 2], [0, 1, 2]] = 1.0 / sigma
+    information[:, [3, 4, 5], [3, 4, 5]] = 1e-6
+    problem.pose_prior_image = np.concatenate([problem.pose_prior_image, rows]).astype(np.int64)
+    problem.pose_prior_rotation = np.concatenate([problem.pose_prior_rotation, rotation])
+    problem.pose_prior_center = np.vstack([problem.pose_prior_center, centre])
+    problem.pose_prior_sqrt_information = np.concatenate([problem.pose_prior_sqrt_information, information])
+
+
 def _add_focal_priors(problem: BundleProblem, camera_ids, focal_priors) -> None:
     for k, camera_id in enumerate(camera_ids):
         prior = (focal_priors or {}).get(int(camera_id))
@@ -118,13 +141,7 @@ def _adjust_with_priors(reconstruction, options, priors, refine_focal, refine_pr
     problem.prior_image = has.astype(np.int64)
     problem.prior_center = priors.centers[index[has]].copy()
     problem.prior_sqrt_information = sqrt_information_batch(priors.covariances[index[has]])
-    for k, image_id in enumerate(a.image_ids):
-        prior = (rotation_priors or {}).get(int(image_id))
-        if prior is not None:  # the centre part: a σ of 10⁶ model units says nothing
-            rotation, sigma = prior
-            centre = reconstruction.images[int(image_id)].cam_from_world.projection_center()
-            covariance = np.diag(np.concatenate([np.square(sigma), np.full(3, 1e12)]))
-            problem.add_pose_prior(k, Rigid3(rotation, -rotation @ centre), covariance)
+    _add_rotation_priors(problem, a, rotation_priors)
     fixed = {int(i) for i in fixed_image_ids}
     problem.fixed_pose[np.isin(a.image_ids, list(fixed))] = True
     loss = getattr(priors, "loss", None)
