@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import dataclasses
 
+import cv2
+
 import numpy as np
 
 from photogram.camera import Camera
 from photogram.features.matching import match_descriptors
-from photogram.features.sift import SiftOptions, extract_sift
+from photogram.features.sift import SiftOptions, detect_sift_keypoints, extract_sift, to_gray_uint8
 from photogram.scene.render import box_room_scene, render
 from photogram.scene.synthetic import look_at
 
@@ -37,3 +39,26 @@ def test_dsp_descriptors_are_unit_and_still_match() -> None:
     plain = extract_sift(a, dataclasses.replace(options, domain_size_pooling=False))
     assert not np.allclose(plain.descriptors, fa.descriptors)  # pooling changes the descriptors
     assert len(match_descriptors(fa.descriptors, fb.descriptors)) > 100
+
+
+def _locations(keypoints) -> np.ndarray:
+    return np.unique(np.array([(kp.pt[0], kp.pt[1], kp.size) for kp in keypoints]), axis=0)
+
+
+def test_the_cap_keeps_the_largest_scale_locations_with_at_most_two_orientations() -> None:
+    image = _view(0.0)
+    gray = to_gray_uint8(image)
+    sift = cv2.SIFT_create(nfeatures=0, contrastThreshold=0.02)
+    every = detect_sift_keypoints(gray, sift, 0, max_orientations=99)
+    all_locations = _locations(every)
+    assert len(every) > len(all_locations)  # some locations carry several orientations
+    cap = len(all_locations) // 3
+    kept = detect_sift_keypoints(gray, sift, cap)
+    kept_locations = _locations(kept)
+    assert len(kept_locations) == cap
+    dropped = {tuple(row) for row in all_locations} - {tuple(row) for row in kept_locations}
+    assert kept_locations[:, 2].min() >= max(row[2] for row in dropped)  # coarse first (COLMAP's rule)
+    _, copies = np.unique(np.array([(kp.pt[0], kp.pt[1], kp.size) for kp in kept]), axis=0, return_counts=True)
+    assert copies.max() <= 2 and len(kept) > cap  # orientations ride on their location, up to two
+    features = extract_sift(image, SiftOptions(max_num_features=cap, max_image_size=0))
+    assert len(np.unique(features.keypoints[:, :3], axis=0)) == cap

@@ -97,7 +97,8 @@ def add_feature_options(p: argparse.ArgumentParser) -> None:
                    help="longest image side for feature detection, in pixels (default {=features.sift.max_image_size}; "
                         "0: full size)")
     p.add_argument("--max-features", type=positive_int, default=None, metavar="N",
-                   help="features per image at most (default {=features.sift.max_num_features})")
+                   help="keypoint locations per image at most, the largest scales first, each with up to two "
+                        "orientations (COLMAP's rule; default {=features.sift.max_num_features})")
     p.add_argument("--features", choices=("sift", "harris", "liop"), default=None,
                    help="detector (default {=features.detector}): SIFT, Harris corners with SIFT descriptors, or "
                         "DoG keypoints with LIOP descriptors (intensity order: suits thermal images)")

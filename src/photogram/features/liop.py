@@ -35,7 +35,7 @@ import numpy as np
 from numba import njit
 
 from photogram.camera.pixels import pixels_from_opencv, pixels_to_opencv
-from photogram.features.sift import Features, to_gray_uint8
+from photogram.features.sift import Features, detect_sift_keypoints, to_gray_uint8
 from photogram.io.images import downscale_for_features
 
 __all__ = ["LiopOptions", "describe_liop", "extract_liop", "liop_from_patches", "liop_patches"]
@@ -291,8 +291,10 @@ def extract_liop(image: np.ndarray, options: LiopOptions | None = None) -> Featu
     small_from_full = np.ones(2)
     if options.max_image_size:
         gray, small_from_full = downscale_for_features(gray, options.max_image_size)
-    sift = cv2.SIFT_create(nfeatures=options.max_num_features, contrastThreshold=options.contrast_threshold)
-    kps = sift.detect(gray, None)
+    # one keypoint per location: LIOP has no orientation, so OpenCV's per-orientation copies would be
+    # identical descriptors that fail each other's ratio test
+    sift = cv2.SIFT_create(nfeatures=0, contrastThreshold=options.contrast_threshold)
+    kps = detect_sift_keypoints(gray, sift, options.max_num_features, max_orientations=1)
     if not kps:
         return Features(np.zeros((0, 4)), np.zeros((0, options.dimension), dtype=np.float32))
     xy = pixels_from_opencv(np.array([kp.pt for kp in kps], dtype=np.float64))

@@ -25,7 +25,9 @@ class SiftOptions:
     Attributes:
         max_image_size: longest image side used for detection (pixels); larger images are downscaled
             with area interpolation. 0 keeps the full size.
-        max_num_features: keep at most this many keypoints, the strongest first (0: no limit).
+        max_num_features: keep at most this many keypoint locations, the largest scales first, each
+            with up to ``max_num_orientations`` orientations (:func:`detect_sift_keypoints`; 0: no limit).
+        max_num_orientations: descriptors per location at most, one per dominant gradient orientation.
         root_sift: describe with RootSIFT (L1-normalise, square root) instead of plain SIFT.
         contrast_threshold: OpenCV's contrastThreshold (lower finds more, weaker features).
         edge_threshold: OpenCV's edgeThreshold.
@@ -39,6 +41,7 @@ class SiftOptions:
 
     max_image_size: int = 1600
     max_num_features: int = 8192
+    max_num_orientations: int = 2
     root_sift: bool = True
     contrast_threshold: float = 0.02
     edge_threshold: float = 10.0
@@ -106,6 +109,47 @@ def normalise_descriptors(descriptors: np.ndarray, root_sift: bool) -> np.ndarra
     return desc
 
 
+def detect_sift_keypoints(gray: np.ndarray, sift: cv2.SIFT, max_locations: int, max_orientations: int = 2) -> list:
+    """DoG keypoints of ``gray``, at most ``max_locations`` locations, the largest scales first.
+
+    OpenCV's own cap (``nfeatures``) keeps the strongest responses, and on images with fine texture or
+    noise those are nearly all in the upsampled first octave: on a 1600 px aerial image 5301 of its
+    8192 keypoints had the smallest scale, and half the matches of the next image were lost against
+    the same count taken coarse-first. COLMAP (``SiftExtractionOptions::max_num_features``, "keeping
+    larger-scale features") keeps whole DoG levels from the coarsest down; this keeps locations by
+    decreasing size, which is that order within the rounding of the interpolated scale. OpenCV
+    duplicates a keypoint once per orientation peak (at ≥ 80 % of the largest); a location keeps its
+    first ``max_orientations`` of them (COLMAP: 2), and they count as one location.
+
+    Args:
+        gray: (H, W) uint8 detection image.
+        sift: a ``cv2.SIFT`` made with ``nfeatures=0`` (every extremum).
+        max_locations: the most locations to keep (0: all).
+        max_orientations: descriptors per location at most (≥ 1).
+    Returns:
+        ``cv2.KeyPoint`` list, coarse to fine, a location's orientations next to each other.
+    """
+    keypoints = sift.detect(gray, None)
+    if not keypoints:
+        return []
+    frame = np.array([(kp.pt[0], kp.pt[1], kp.size) for kp in keypoints], dtype=np.float64)
+    # a location's orientation copies are exact copies of its (x, y, size): group them
+    _, first, location = np.unique(frame, axis=0, return_index=True, return_inverse=True)
+    location = location.ravel()
+    sizes = frame[first, 2]
+    rank_of_location = np.empty(len(first), dtype=np.int64)
+    rank_of_location[np.lexsort((first, -sizes))] = np.arange(len(first))  # largest first, ties by detection order
+    rank = rank_of_location[location]
+    order = np.lexsort((np.arange(len(keypoints)), rank))
+    ranked = rank[order]
+    starts = np.flatnonzero(np.r_[True, ranked[1:] != ranked[:-1]])
+    copy_index = np.arange(len(order)) - np.repeat(starts, np.diff(np.r_[starts, len(order)]))
+    keep = copy_index < max(int(max_orientations), 1)
+    if max_locations:
+        keep &= ranked < int(max_locations)
+    return [keypoints[i] for i in order[keep]]
+
+
 def describe_sift(gray: np.ndarray, keypoints: list, sift: cv2.SIFT, root_sift: bool,
                   dsp_scales: np.ndarray | None = None) -> tuple[list, np.ndarray | None]:
     """SIFT descriptors of given OpenCV keypoints, optionally domain-size pooled.
@@ -158,14 +202,10 @@ def extract_sift(image: np.ndarray, options: SiftOptions | None = None) -> Featu
     else:
         small_from_full = np.ones(2)
     scale_xy = 1.0 / small_from_full
-    sift = cv2.SIFT_create(nfeatures=options.max_num_features, contrastThreshold=options.contrast_threshold,
+    sift = cv2.SIFT_create(nfeatures=0, contrastThreshold=options.contrast_threshold,
                            edgeThreshold=options.edge_threshold)
-    dsp_scales = dsp_scales_of(options)
-    if dsp_scales is None:
-        kps, desc = sift.detectAndCompute(gray, None)
-        desc = None if desc is None else normalise_descriptors(desc, options.root_sift)
-    else:
-        kps, desc = describe_sift(gray, list(sift.detect(gray, None)), sift, options.root_sift, dsp_scales)
+    kps = detect_sift_keypoints(gray, sift, options.max_num_features, options.max_num_orientations)
+    kps, desc = describe_sift(gray, kps, sift, options.root_sift, dsp_scales_of(options))
     if desc is None or len(kps) == 0:
         return Features(np.zeros((0, 4)), np.zeros((0, 128), dtype=np.float32))
     xy_small = np.array([kp.pt for kp in kps], dtype=np.float64)
