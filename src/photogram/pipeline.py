@@ -24,6 +24,7 @@ from photogram.executor import Executor, peak_rss_mb, resolve_executor
 from photogram.features.guided import guided_matches
 from photogram.features.harris import extract_harris
 from photogram.features.matching import match_descriptors
+from photogram.features.pairs import parse_pair_spec, select_pairs
 from photogram.features.sift import extract_sift
 from photogram.geometry.relative_pose import fundamental_from_relative_pose
 from photogram.geometry.two_view import estimate_two_view_geometry, ideal_pixels
@@ -324,6 +325,40 @@ def _recorded_metadata(workspace: Workspace) -> ImageMetadata:
     return ImageMetadata(records if isinstance(records, dict) else {}, 0)
 
 
+def current_metadata(workspace: Workspace, image_dir: str | Path | None, stage: str) -> ImageMetadata:
+    """The workspace's metadata record, read again from the files when it was made by an older
+    :func:`~photogram.io.images.read_exif` (it then lacks fields such as the XMP attitude and height);
+    when the files cannot be read the old record is used and ``stage`` says so."""
+    metadata = _recorded_metadata(workspace)
+    if image_dir is not None and any(r.get("reader") != EXIF_READER_VERSION for r in metadata.records.values()):
+        try:
+            metadata = image_metadata(workspace, image_dir)
+        except (OSError, ValueError) as err:
+            logger.warning("%s: the images' metadata could not be read again (%s); using the older record without "
+                           "the XMP attitude and height", stage, err)
+    return metadata
+
+
+def view_metadata(workspace: Workspace, images: dict, cameras: dict) -> dict:
+    """Image id -> :class:`photogram.features.pairs.ViewMetadata` of the images whose metadata give an
+    attitude and a height above ground (drone XMP), for footprint-based ``gps:K`` pairs."""
+    from photogram.attitude import attitude_from_exif
+    from photogram.features.pairs import ViewMetadata
+
+    metadata = current_metadata(workspace, _recorded_image_dir(workspace, required=False), "matching")
+    views = {}
+    for image_id, record in images.items():
+        exif = metadata.exif(record.name)
+        attitude = attitude_from_exif(exif)
+        height = exif.height_above_ground_m
+        if attitude is None or height is None or not height > 0:
+            continue
+        camera = cameras[record.camera_id]
+        views[image_id] = ViewMetadata(attitude.world_from_nominal, float(height), camera.calibration_matrix(),
+                                       (camera.width, camera.height))
+    return views
+
+
 def image_metadata(workspace: Workspace, image_dir: str | Path, paths: list[Path] | None = None,
                    overwrite: bool = False) -> ImageMetadata:
     """The EXIF of every image of the folder, each file read once: the workspace's ``metadata.json``
@@ -501,7 +536,8 @@ def _recorded_image_dir(workspace: Workspace, required: bool = True) -> Path | N
     return Path(folder)
 
 
-def image_pairs(images: dict[int, str], config: MatchConfig, db=None) -> list[tuple[int, int]]:
+def image_pairs(images: dict[int, str], config: MatchConfig, db=None,
+                views: dict | None = None) -> list[tuple[int, int]]:
     """The pairs to match (id1 < id2): exhaustive, each image with the next ``sequential_window`` (in
     name order), the pairs listed in ``pairs_file``, GPS neighbours (``gps:K[:R]``), retrieval
     (``retrieval:K``), or a ``+``-joined union of these (see :mod:`photogram.features.pairs`).
@@ -509,9 +545,9 @@ def image_pairs(images: dict[int, str], config: MatchConfig, db=None) -> list[tu
     Args:
         images: image id -> name.
         db: the workspace database (GPS priors, descriptors), for ``gps`` and ``retrieval``.
+        views: for ``gps``, image id -> :class:`~photogram.features.pairs.ViewMetadata` (see
+            :func:`view_metadata`): neighbours by ground-footprint overlap when every GPS image has one.
     """
-    from photogram.features.pairs import parse_pair_spec, select_pairs
-
     spec = parse_pair_spec(config.pairs)
     if len(spec) > 1 or spec[0][0] in ("gps", "retrieval") or spec[0][1]:
         from dataclasses import replace
@@ -519,7 +555,7 @@ def image_pairs(images: dict[int, str], config: MatchConfig, db=None) -> list[tu
         pairs: set[tuple[int, int]] = set()
         for kind, args in spec:
             if kind in ("gps", "retrieval"):
-                pairs |= select_pairs(images, kind, args, db)
+                pairs |= select_pairs(images, kind, args, db, views)
             else:
                 window = int(args[0]) if kind == "sequential" and args else config.sequential_window
                 pairs |= set(image_pairs(images, replace(config, pairs=kind, sequential_window=window)))
@@ -622,7 +658,9 @@ def run_matching(workspace: Workspace, config: PipelineConfig | None = None, *,
     images = db.images()
     cameras = db.cameras()
     todo = []
-    for id1, id2 in image_pairs({i: r.name for i, r in images.items()}, config, db):
+    uses_gps = any(kind == "gps" for kind, _ in parse_pair_spec(config.pairs))
+    views = view_metadata(workspace, images, cameras) if uses_gps else None
+    for id1, id2 in image_pairs({i: r.name for i, r in images.items()}, config, db, views):
         if db.has_two_view_geometry(id1, id2):
             report.skipped += 1
         else:
@@ -764,12 +802,7 @@ def run_mapping(workspace: Workspace, config: PipelineConfig | None = None, *, i
 
     priors = read_position_priors(db)
     if priors is not None and options.attitude_priors:
-        metadata = _recorded_metadata(workspace)
-        if image_dir is not None and any(r.get("reader") != EXIF_READER_VERSION for r in metadata.records.values()):
-            try:  # records of an older reader lack the XMP attitude: read those files again
-                metadata = image_metadata(workspace, image_dir)
-            except (OSError, ValueError) as err:
-                logger.warning("mapping: the images' metadata could not be read again (%s); no attitude priors", err)
+        metadata = current_metadata(workspace, image_dir, "mapping")
         priors = attach_attitudes(priors, {i: metadata.exif(im.name) for i, im in images.items()})
     with_priors = {"position_priors": priors} if gps_priors and priors is not None and mapper is None else {}
     models, report = (mapper or calibrated_mapper)(cameras, images, geometries, options, **with_priors)

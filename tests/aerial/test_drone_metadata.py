@@ -11,7 +11,7 @@ from photogram.ba import BundleProblem, bundle_adjust
 from photogram.camera import Camera
 from photogram.datasets.strecha import shared_data_dir
 from photogram.geometry.rotation import so3_exp
-from photogram.io.images import ExifInfo, _xmp_attitude, exif_focal, lookup_sensor_width_mm, read_exif
+from photogram.io.images import ExifInfo, _xmp_fields, exif_focal, lookup_sensor_width_mm, read_exif
 from photogram.pipeline import camera_group_key
 from photogram.scene.synthetic import default_camera, random_multi_view_scene
 from photogram.sfm.flat_nadir import viewing_configuration
@@ -23,20 +23,24 @@ SENSEFLY_XMP = b"""<x:xmpmeta xmlns:x='adobe:ns:meta/'><rdf:RDF xmlns:rdf='http:
   <sensefly:Heading>59.152000430000001</sensefly:Heading>
   <sensefly:PitchAngle>6.935231209000000</sensefly:PitchAngle>
   <sensefly:RollAngle>-5.474256992000000</sensefly:RollAngle>
+  <sensefly:Height>64.316711429999998</sensefly:Height>
  </rdf:Description></rdf:RDF></x:xmpmeta>"""
 
 DJI_XMP = b"""<rdf:Description rdf:about="DJI Meta Data" xmlns:drone-dji="http://www.dji.com/drone-dji/1.0/"
    drone-dji:FlightRollDegree="+1.20" drone-dji:FlightYawDegree="-104.30" drone-dji:FlightPitchDegree="-3.10"
-   drone-dji:GimbalRollDegree="+0.00" drone-dji:GimbalYawDegree="-104.50" drone-dji:GimbalPitchDegree="-89.90"/>"""
+   drone-dji:GimbalRollDegree="+0.00" drone-dji:GimbalYawDegree="-104.50" drone-dji:GimbalPitchDegree="-89.90"
+   drone-dji:AbsoluteAltitude="+120.31" drone-dji:RelativeAltitude="+70.20"/>"""
 
 
-def test_xmp_attitude_sensefly_elements_and_dji_attributes():
-    assert _xmp_attitude(SENSEFLY_XMP) == pytest.approx(
-        {"airframe_yaw_deg": 59.15200043, "airframe_pitch_deg": 6.935231209, "airframe_roll_deg": -5.474256992})
-    dji = _xmp_attitude(DJI_XMP.decode())
+def test_xmp_attitude_and_height_sensefly_elements_and_dji_attributes():
+    assert _xmp_fields(SENSEFLY_XMP) == pytest.approx(
+        {"airframe_yaw_deg": 59.15200043, "airframe_pitch_deg": 6.935231209, "airframe_roll_deg": -5.474256992,
+         "height_above_ground_m": 64.31671143})
+    dji = _xmp_fields(DJI_XMP.decode())
     assert dji == pytest.approx({"airframe_roll_deg": 1.2, "airframe_yaw_deg": -104.3, "airframe_pitch_deg": -3.1,
-                                 "gimbal_roll_deg": 0.0, "gimbal_yaw_deg": -104.5, "gimbal_pitch_deg": -89.9})
-    assert _xmp_attitude(b"<x:xmpmeta/>") == {} and _xmp_attitude(None) == {}
+                                 "gimbal_roll_deg": 0.0, "gimbal_yaw_deg": -104.5, "gimbal_pitch_deg": -89.9,
+                                 "height_above_ground_m": 70.2})
+    assert _xmp_fields(b"<x:xmpmeta/>") == {} and _xmp_fields(None) == {}
 
 
 def test_focal_plane_tags_of_a_resized_file_are_scaled_and_said():
@@ -65,6 +69,7 @@ def test_seneca_exif_focal_and_attitude():
     assert exif_focal(small, 3240, 2430).focal_px == pytest.approx(2248, abs=2)
     assert big.airframe_yaw_deg == pytest.approx(59.152, abs=1e-3)
     assert big.airframe_roll_deg == pytest.approx(5.474, abs=1e-3)
+    assert big.height_above_ground_m == pytest.approx(69.689, abs=1e-3)  # sensefly:Height
     assert camera_group_key(big, Camera("SIMPLE_RADIAL", 3600, 2700, [2498, 1800, 1350, 0])) != camera_group_key(
         small, Camera("SIMPLE_RADIAL", 3240, 2430, [2248, 1620, 1215, 0]))
 

@@ -5,7 +5,10 @@ Pair specs (``MatchConfig.pairs``, ``--pairs``), joined with ``+`` for a union:
 - ``gps:K`` / ``gps:K:R``: each image with a GPS prior is paired with its K nearest neighbours by
   horizontal (east, north) distance, only those within R metres when R is given (a k-d tree,
   O(N log N)); an image without GPS is paired with its K neighbours in name order (flight order), so
-  mixed sets stay connected.
+  mixed sets stay connected. When the metadata also give every GPS image's attitude and height above
+  the ground (drone XMP), the K neighbours are instead the images whose ground footprints overlap it
+  most (:func:`footprint_pairs`): a tilted camera looks tens of metres away from where it is, so the
+  nearest cameras are not the nearest views.
 - ``retrieval:K``: each image with its K most similar images by a bag of visual words over its SIFT
   descriptors, re-ranked spatially (:mod:`photogram.features.retrieval`).
 - ``sequential:W``, ``exhaustive``, ``file``: as before (:func:`photogram.pipeline.image_pairs`).
@@ -13,7 +16,12 @@ Pair specs (``MatchConfig.pairs``, ``--pairs``), joined with ``+`` for a union:
 
 from __future__ import annotations
 
+import logging
+from dataclasses import dataclass
+
 import numpy as np
+
+logger = logging.getLogger(__name__)
 
 PAIR_KINDS = ("exhaustive", "sequential", "file", "gps", "retrieval")
 
@@ -93,17 +101,137 @@ def knn_pairs(ids: np.ndarray, points: np.ndarray, k: int, max_distance: float |
     return set(zip(np.minimum(a, b).tolist(), np.maximum(a, b).tolist(), strict=True))
 
 
-def gps_pairs(images: dict[int, str], priors, k: int, max_distance: float | None = None) -> set[tuple[int, int]]:
+#: pixels per side of the grid of rays that samples each footprint (:func:`ground_footprints`)
+FOOTPRINT_GRID = 8
+#: the farthest a footprint reaches, in flying heights (rays nearer the horizon are shortened to this)
+FOOTPRINT_MAX_RANGE = 10.0
+
+
+def ground_footprints(centres: np.ndarray, world_from_cam: np.ndarray, heights: np.ndarray,
+                      calibrations: np.ndarray, sizes: np.ndarray,
+                      grid: int = FOOTPRINT_GRID) -> tuple[np.ndarray, np.ndarray]:
+    """Where each image looks on flat ground: its four corner rays and a grid of rays through the image
+    intersected with the plane ``height`` below the camera (pinhole, distortion ignored).
+
+    Args:
+        centres: (N, 3) camera centres, ENU metres.
+        world_from_cam: (N, 3, 3) ENU ``world_from_cam`` rotations (metadata attitude).
+        heights: (N,) height of each camera above the ground, metres (> 0).
+        calibrations: (N, 3, 3) pinhole calibration matrices (pixels).
+        sizes: (N, 2) image width, height (pixels).
+        grid: rays per image side for the samples.
+    Returns:
+        corners (N, 4, 2) east, north of the footprint's corners (in order around it) and samples
+        (N, grid², 2) ground points of the grid. A ray within ~6° of the horizon or above it is cut at
+        :data:`FOOTPRINT_MAX_RANGE` flying heights.
+    """
+    n = len(centres)
+    t = (np.arange(grid) + 0.5) / grid
+    unit = np.concatenate([np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
+                           np.stack(np.meshgrid(t, t), axis=-1).reshape(-1, 2)])  # (4 + G², 2) of the frame
+    pixels = unit[None] * np.asarray(sizes, dtype=np.float64)[:, None, :]
+    homogeneous = np.concatenate([pixels, np.ones((n, len(unit), 1))], axis=2)
+    rays_cam = np.einsum("nij,nkj->nki", np.linalg.inv(calibrations), homogeneous)
+    rays = np.einsum("nij,nkj->nki", world_from_cam, rays_cam)
+    norm = np.linalg.norm(rays, axis=2)
+    down = np.maximum(-rays[..., 2], norm / FOOTPRINT_MAX_RANGE)  # cut rays near or above the horizon
+    ground = centres[:, None, :2] + rays[..., :2] * (np.asarray(heights, dtype=np.float64)[:, None] / down)[..., None]
+    return ground[:, :4], ground[:, 4:]
+
+
+def _share_inside(points: np.ndarray, quads: np.ndarray) -> np.ndarray:
+    """(P,) share of each row's points (P, S, 2) inside the convex quadrilateral (P, 4, 2) of that row."""
+    edges = np.roll(quads, -1, axis=1) - quads  # (P, 4, 2)
+    rel = points[:, None, :, :] - quads[:, :, None, :]  # (P, 4, S, 2)
+    cross = edges[:, :, None, 0] * rel[..., 1] - edges[:, :, None, 1] * rel[..., 0]
+    inside = np.all(cross >= 0, axis=1) | np.all(cross <= 0, axis=1)
+    return inside.mean(axis=1)
+
+
+def footprint_pairs(ids: np.ndarray, corners: np.ndarray, samples: np.ndarray, k: int,
+                    positions: np.ndarray | None = None, max_distance: float | None = None) -> set[tuple[int, int]]:
+    """Pairs (id1 < id2) of each image with the ``k`` images whose ground footprints overlap it most.
+
+    The overlap of two footprints is the larger of the two shares of one's samples inside the other
+    (1 when one covers the other). Candidates are the 4k nearest footprints by their centres (a k-d
+    tree); ranks break ties, and images with no overlapping neighbour, by footprint-centre distance, so
+    every image keeps k neighbours even when its metadata are wrong.
+
+    Args:
+        ids: (N,) image ids.
+        corners, samples: from :func:`ground_footprints`.
+        positions: (N, 2) camera positions for ``max_distance`` (metres; None: no limit).
+    """
+    from scipy.spatial import cKDTree
+
+    ids = np.asarray(ids, dtype=np.int64)
+    n = len(ids)
+    if n < 2:
+        return set()
+    centres = samples.mean(axis=1)
+    kk = min(4 * k + 1, n)
+    dist, nbr = cKDTree(centres).query(centres, k=kk)
+    dist, nbr = np.atleast_2d(dist)[:, 1:], np.atleast_2d(nbr)[:, 1:]
+    rows = np.repeat(np.arange(n), kk - 1)
+    cols = nbr.ravel()
+    overlap = np.maximum(_share_inside(samples[rows], corners[cols]), _share_inside(samples[cols], corners[rows]))
+    overlap = overlap.reshape(n, kk - 1)
+    order = np.lexsort((dist, -overlap), axis=1)[:, :k]  # most overlap first, then nearest
+    chosen = np.take_along_axis(nbr, order, axis=1)
+    a = np.repeat(np.arange(n), chosen.shape[1])
+    b = chosen.ravel()
+    if max_distance is not None and positions is not None:
+        near = np.linalg.norm(positions[a] - positions[b], axis=1) <= float(max_distance)
+        a, b = a[near], b[near]
+    a, b = ids[a], ids[b]
+    keep = a != b
+    a, b = a[keep], b[keep]
+    return set(zip(np.minimum(a, b).tolist(), np.maximum(a, b).tolist(), strict=True))
+
+
+@dataclass(frozen=True)
+class ViewMetadata:
+    """What an image's metadata say about where it looks, for :func:`gps_pairs`.
+
+    Attributes:
+        world_from_cam: (3, 3) ENU rotation of the camera (:func:`photogram.attitude.attitude_from_exif`).
+        height_m: height above the ground (or the take-off point), metres.
+        calibration: (3, 3) pinhole calibration (pixels), from the image's camera.
+        size: (width, height) pixels.
+    """
+
+    world_from_cam: np.ndarray
+    height_m: float
+    calibration: np.ndarray
+    size: tuple[int, int]
+
+
+def gps_pairs(images: dict[int, str], priors, k: int, max_distance: float | None = None,
+              views: dict[int, ViewMetadata] | None = None) -> set[tuple[int, int]]:
     """The ``gps:K[:R]`` pairs (see the module docstring).
 
     Args:
         images: image id -> name.
         priors: :class:`photogram.geo.PositionPriors` (or None: no image has GPS).
+        views: image id -> :class:`ViewMetadata`; when every image with GPS has one (a positive
+            height), neighbours are chosen by footprint overlap (:func:`footprint_pairs`).
     """
     ids = np.array(sorted(images), dtype=np.int64)
     index = priors.lookup(ids) if priors is not None else np.full(len(ids), -1)
     has = index >= 0
-    pairs = knn_pairs(ids[has], priors.centers[index[has], :2], k, max_distance) if has.sum() >= 2 else set()
+    with_gps = ids[has]
+    views = views or {}
+    if has.sum() >= 2 and all(int(i) in views and views[int(i)].height_m > 0 for i in with_gps):
+        chosen = [views[int(i)] for i in with_gps]
+        corners, samples = ground_footprints(
+            priors.centers[index[has]], np.stack([v.world_from_cam for v in chosen]),
+            np.array([v.height_m for v in chosen]), np.stack([v.calibration for v in chosen]),
+            np.array([v.size for v in chosen], dtype=np.float64))
+        pairs = footprint_pairs(with_gps, corners, samples, k, priors.centers[index[has], :2], max_distance)
+        logger.info("pairs gps:%d: neighbours by ground-footprint overlap (metadata attitude and height of %d "
+                    "images)", k, len(with_gps))
+    else:
+        pairs = knn_pairs(with_gps, priors.centers[index[has], :2], k, max_distance) if has.sum() >= 2 else set()
     if not has.all():  # images without GPS: their neighbours in name (flight) order
         by_name = sorted(images, key=lambda i: images[i])
         position = {image_id: n for n, image_id in enumerate(by_name)}
@@ -114,8 +242,10 @@ def gps_pairs(images: dict[int, str], priors, k: int, max_distance: float | None
     return pairs
 
 
-def select_pairs(images: dict[int, str], kind: str, args: list[str], db) -> set[tuple[int, int]]:
-    """The pairs of one ``gps`` or ``retrieval`` spec part, reading what they need from ``db``."""
+def select_pairs(images: dict[int, str], kind: str, args: list[str], db,
+                 views: dict[int, ViewMetadata] | None = None) -> set[tuple[int, int]]:
+    """The pairs of one ``gps`` or ``retrieval`` spec part, reading what they need from ``db``
+    (``views``: see :func:`gps_pairs`)."""
     if kind == "gps":
         if not args or len(args) > 2:
             raise ValueError("pairs 'gps' needs K nearest neighbours: gps:K or gps:K:RADIUS_M")
@@ -125,10 +255,8 @@ def select_pairs(images: dict[int, str], kind: str, args: list[str], db) -> set[
 
         priors = read_position_priors(db) if db is not None else None
         if priors is None:
-            import logging
-
-            logging.getLogger(__name__).warning("pairs gps:%d: no image has a GPS prior; pairing by name order", k)
-        return gps_pairs(images, priors, k, radius)
+            logger.warning("pairs gps:%d: no image has a GPS prior; pairing by name order", k)
+        return gps_pairs(images, priors, k, radius, views)
     if kind == "retrieval":
         if len(args) != 1:
             raise ValueError("pairs 'retrieval' needs K: retrieval:K")

@@ -398,6 +398,9 @@ class ExifInfo:
             ``drone-dji:FlightYawDegree`` etc.): heading clockwise from north, pitch nose up, roll
             right wing down. A camera fixed to the airframe (no gimbal) looks along it up to an unknown
             mounting rotation (:mod:`photogram.attitude` estimates it).
+        height_above_ground_m: the aircraft's height above the ground or the take-off point in metres
+            from the autopilot's XMP (senseFly ``sensefly:Height``, DJI ``drone-dji:RelativeAltitude``);
+            with the attitude it places the image's footprint on the ground (pair selection).
     """
 
     make: str | None = None
@@ -420,6 +423,7 @@ class ExifInfo:
     airframe_yaw_deg: float | None = None
     airframe_pitch_deg: float | None = None
     airframe_roll_deg: float | None = None
+    height_above_ground_m: float | None = None
 
     @property
     def has_gps(self) -> bool:
@@ -485,32 +489,33 @@ def _dms_to_degrees(value: object, ref: object) -> float | None:
 
 #: Version of what :func:`read_exif` extracts; a workspace's EXIF records of another version are read
 #: again (a record made before the XMP attitude was read lacks it).
-EXIF_READER_VERSION = 2
+EXIF_READER_VERSION = 3
 
 #: XMP attitude tags -> ExifInfo field: DJI gimbal and flight angles, senseFly autopilot angles.
-_XMP_ATTITUDE_TAGS = {
+_XMP_FIELD_TAGS = {
     b"drone-dji:GimbalYawDegree": "gimbal_yaw_deg", b"drone-dji:GimbalPitchDegree": "gimbal_pitch_deg",
     b"drone-dji:GimbalRollDegree": "gimbal_roll_deg", b"drone-dji:FlightYawDegree": "airframe_yaw_deg",
     b"drone-dji:FlightPitchDegree": "airframe_pitch_deg", b"drone-dji:FlightRollDegree": "airframe_roll_deg",
     b"sensefly:Heading": "airframe_yaw_deg", b"sensefly:PitchAngle": "airframe_pitch_deg",
-    b"sensefly:RollAngle": "airframe_roll_deg",
+    b"sensefly:RollAngle": "airframe_roll_deg", b"sensefly:Height": "height_above_ground_m",
+    b"drone-dji:RelativeAltitude": "height_above_ground_m",
 }
-_XMP_ATTITUDE = re.compile(rb"(" + b"|".join(re.escape(t) for t in _XMP_ATTITUDE_TAGS) +
+_XMP_FIELDS = re.compile(rb"(" + b"|".join(re.escape(t) for t in _XMP_FIELD_TAGS) +
                            rb")\s*(?:=\s*[\"']|>)\s*([-+0-9.eE]+)")
 
 
-def _xmp_attitude(xmp: object) -> dict[str, float]:
-    """Attitude angles (degrees) of a drone's XMP packet, attribute (``tag="1.5"``) or element
-    (``<tag>1.5</tag>``) form: the :data:`_XMP_ATTITUDE_TAGS` fields found."""
+def _xmp_fields(xmp: object) -> dict[str, float]:
+    """Attitude angles (degrees) and height above ground (m) of a drone's XMP packet, attribute
+    (``tag="1.5"``) or element (``<tag>1.5</tag>``) form: the :data:`_XMP_FIELD_TAGS` fields found."""
     if isinstance(xmp, str):
         xmp = xmp.encode("utf-8", "replace")
     if not isinstance(xmp, bytes):
         return {}
     out = {}
-    for tag, value in _XMP_ATTITUDE.findall(xmp):
+    for tag, value in _XMP_FIELDS.findall(xmp):
         number = _as_float(value.decode("ascii", "replace"))
         if number is not None:
-            out.setdefault(_XMP_ATTITUDE_TAGS[tag], number)
+            out.setdefault(_XMP_FIELD_TAGS[tag], number)
     return out
 
 
@@ -547,7 +552,7 @@ def read_exif(path: PathLike) -> ExifInfo:
                     ifd0 = dict(exif)
                     exif_ifd = dict(exif.get_ifd(_TAG_EXIF_IFD))
                     gps_ifd = dict(exif.get_ifd(_TAG_GPS_IFD))
-                    attitude = _xmp_attitude(im.info.get("xmp") or im.info.get("XML:com.adobe.xmp"))
+                    xmp_fields = _xmp_fields(im.info.get("xmp") or im.info.get("XML:com.adobe.xmp"))
                 except Exception as err:  # a broken EXIF block must not lose the image
                     broken = err
     except UnidentifiedImageError as err:
@@ -591,7 +596,7 @@ def read_exif(path: PathLike) -> ExifInfo:
         gps_longitude=_dms_to_degrees(gps_ifd.get(_GPS_LON), gps_ifd.get(_GPS_LON_REF)),
         gps_altitude=altitude,
         datetime_original=dt,
-        **attitude,
+        **xmp_fields,
     )
 
 
