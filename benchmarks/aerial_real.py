@@ -15,9 +15,13 @@ the same fit and the same GPS for both: the EXIF fixes in a local ENU frame), th
 photogram each image left out with its reason. When ``benchmarks/gcp_dunr.py`` is present its
 control-point figures on thermitage-DUNR-TIR are added (``--skip-gcp`` to leave them out).
 
-Run: ``python benchmarks/aerial_real.py [--work DIR] [--skip-colmap] [--skip-gcp]``; a kept workspace is
-not reused (each run reconstructs from scratch); photogram's numba kernels are compiled (or loaded from
-their cache) before the clock starts. Last line:
+With ``--exhaustive-reference`` photogram also runs with every pair matched, and both tools' camera
+centres are compared with that model's (RMS after a Sim3): a check of the model free of the GPS's own
+metres of error, which dominate the GPS residual.
+
+Run: ``python benchmarks/aerial_real.py [--work DIR] [--skip-colmap] [--skip-gcp] [--exhaustive-reference]``;
+a kept workspace is not reused (each run reconstructs from scratch); photogram's numba kernels are
+compiled (or loaded from their cache) before the clock starts. Last line:
 ``RESULT registered=… colmap_registered=… gps_rmse_m=… colmap_gps_rmse_m=… time_ratio_vs_colmap=…
 gcp_check_rmse_m=… dunr_rre_deg=…``.
 """
@@ -107,15 +111,15 @@ def gps_rmse(centres: dict[str, list[float]], gps: dict[str, np.ndarray]) -> tup
     return float(np.sqrt(np.mean(np.sum(residual**2, axis=1)))), len(names)
 
 
-def run_photogram(images: Path, ws: Path) -> dict:
-    """``photogram reconstruct`` as a user runs it; the models read back from the workspace."""
+def run_photogram(images: Path, ws: Path, pairs: str = PAIRS) -> dict:
+    """``photogram reconstruct --pairs PAIRS`` as a user runs it; the models read back from the workspace."""
     from photogram.io.colmap_model import read_model
     from photogram.io.workspace import Workspace
 
     shutil.rmtree(ws, ignore_errors=True)
     start = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "photogram.cli", "reconstruct", str(images), "-o", str(ws),
-                           "--pairs", PAIRS, "--max-image-size", str(MAX_IMAGE_SIZE), "--quiet"],
+                           "--pairs", pairs, "--max-image-size", str(MAX_IMAGE_SIZE), "--quiet"],
                           capture_output=True, text=True)
     seconds = time.perf_counter() - start
     if proc.returncode != 0:
@@ -136,6 +140,20 @@ def run_photogram(images: Path, ws: Path) -> dict:
             "mapping_seconds": mapping.get("seconds", {})}
 
 
+def centre_rms_to(reference: dict[str, list[float]], centres: dict[str, list[float]]) -> tuple[float, int]:
+    """RMS (m) of ``centres`` against a ``reference`` model's camera centres of the same images, after a
+    robust Sim3 onto the reference (0.5 m scale), and the count; the reference is in the GPS frame."""
+    from photogram.georef import robust_sim3
+
+    names = [n for n in centres if n in reference]
+    if len(names) < 3:
+        return math.nan, len(names)
+    source = np.array([centres[n] for n in names], dtype=np.float64)
+    target = np.array([reference[n] for n in names], dtype=np.float64)
+    sim, _ = robust_sim3(source, target, sigmas=np.full(3, 0.5))
+    return float(np.sqrt(np.mean(np.sum((sim.apply(source) - target) ** 2, axis=1)))), len(names)
+
+
 def _summary(label: str, models: list[dict], seconds: float, gps: dict, total: int) -> dict:
     largest = models[0] if models else {"images": 0, "points": 0, "mean_reprojection_error_px": math.nan,
                                         "centres": {}}
@@ -153,6 +171,9 @@ def main() -> int:
     parser.add_argument("--work", type=Path, default=None, help="folder for the workspaces (default: a temporary one)")
     parser.add_argument("--skip-colmap", action="store_true", help="photogram only")
     parser.add_argument("--skip-gcp", action="store_true", help="leave out the thermitage control-point figures")
+    parser.add_argument("--exhaustive-reference", action="store_true",
+                        help="also run photogram with --pairs exhaustive (every pair, the most information its "
+                             "features give) and report each model's camera centres against that model's")
     parser.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
@@ -193,6 +214,17 @@ def main() -> int:
     print(f"photogram: {len(left_out)} image(s) not in the largest model" + (":" if left_out else ""))
     for name, why in left_out.items():
         print(f"  {name}: {why}")
+    if args.exhaustive_reference:
+        # the GPS residual is mostly the GPS's own error (metres, along the track): a model with more
+        # constraints need not fit it better. The model from every pair is a reference free of it.
+        reference = run_photogram(images, work / "photogram-exhaustive", "exhaustive")
+        ref_centres = reference["models"][0]["centres"] if reference["models"] else {}
+        print(f"against photogram --pairs exhaustive ({len(ref_centres)} images, {reference['seconds']:.0f} s; "
+              f"its GPS RMSE {gps_rmse(ref_centres, gps)[0]:.3f} m), camera centres after a Sim3, RMS:")
+        tools = [("photogram", mine)] + ([("pycolmap", colmap)] if colmap else [])
+        for label, result in tools:
+            rms, count = centre_rms_to(ref_centres, result["models"][0]["centres"] if result["models"] else {})
+            print(f"  {label:<10} {rms:.3f} m over {count} images")
     gcp = {}
     if not args.skip_gcp:
         try:
