@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from photogram.attitude import world_from_airframe_camera
-from photogram.features.pairs import ViewMetadata, ground_footprints, gps_pairs, knn_pairs, parse_pair_spec
+from photogram.features.pairs import ViewMetadata, gps_pairs, ground_footprints, knn_pairs, parse_pair_spec
 from photogram.geo import PositionPriors
 from photogram.pipeline import MatchConfig, image_pairs
 

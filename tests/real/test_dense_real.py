@@ -1,6 +1,6 @@
 """Dense reconstruction on real data (issue 9): Middlebury Aloe (two-view stereo against ground-truth
 disparity), Middlebury templeRing with its ground-truth cameras, Strecha fountain-P11 reconstructed by
-photogram at reduced size, then ``photogram dense``."""
+photogram at reduced size (the session's shared workspace), then ``photogram dense``."""
 
 from __future__ import annotations
 
@@ -112,15 +112,22 @@ def test_templering_with_ground_truth_cameras(tmp_path) -> None:
     assert set(pictures) == {"fused_png", "mesh_png"}
 
 
-def test_fountain_reconstructed_then_dense(tmp_path) -> None:
-    images = _dataset("strecha-fountain-P11") / "images"
-    ws = tmp_path / "ws"
-    dense_options = ["--dense-size", "480", "--mesh-method", "sdf", "--quiet"]
-    run = subprocess.run([sys.executable, "-m", "photogram.cli", "reconstruct", str(images), "-o", str(ws),
-                          "--max-image-size", "600", "--no-report", "--dense", *dense_options], capture_output=True,
+def test_fountain_reconstructed_then_dense(fountain_workspace, tmp_path) -> None:
+    """`photogram reconstruct --dense` on fountain-P11. The sparse stages are the session's shared
+    reconstruction (tests/conftest.py: 700 px, no intrinsics given); the run on a copy of it finds features
+    and matching done (the uncalibrated route maps again, to the same bytes) and runs the dense and mesh
+    stages. Changed for time: this test used to reconstruct at 600 px itself, with depth maps at 480 px
+    (276k fused points, 0.44 px); depth maps are now at 400 px: 203k fused points, 0.42 px, 106k faces,
+    against the same thresholds."""
+    ws = fountain_workspace.copy(tmp_path / "ws")
+    model_before = (ws / "sparse" / "0" / "points3D.bin").read_bytes()
+    dense_options = ["--dense-size", "400", "--mesh-method", "sdf", "--quiet"]
+    run = subprocess.run([sys.executable, "-m", "photogram.cli", "reconstruct", str(fountain_workspace.images), "-o",
+                          str(ws), *fountain_workspace.options, "--dense", *dense_options], capture_output=True,
                          text=True, timeout=900)
     assert run.returncode == 0, run.stderr
-    print("\n  fountain-P11, reconstructed at 600 px, depth maps at 480 px:\n" + run.stdout)
+    print("\n  fountain-P11, reconstructed at 700 px, depth maps at 400 px:\n" + run.stdout)
+    assert (ws / "sparse" / "0" / "points3D.bin").read_bytes() == model_before  # mapped again, the same bytes
     report = json.loads((ws / "reports" / "dense.json").read_text())
     assert report["num_points"] > 50000
     assert report["median_reprojection_px"] < 1.0

@@ -10,7 +10,6 @@ import pytest
 
 from photogram.camera import Camera
 from photogram.datasets.strecha import STRECHA_SCENES
-from photogram.features.matching import match_descriptors
 from photogram.geometry.rigid import umeyama
 from photogram.geometry.rotation import relative_rotation_error_deg
 from photogram.geometry.two_view import TwoViewGeometryOptions, estimate_two_view_geometry
@@ -21,13 +20,13 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.mark.parametrize("scene", STRECHA_SCENES)
-def test_incremental_mapping_with_known_intrinsics(scene: str, strecha_views) -> None:
+def test_incremental_mapping_with_known_intrinsics(scene: str, strecha_views, strecha_matches) -> None:
     views = strecha_views[scene]
     camera = Camera.from_calibration_matrix(views[0].calibration_matrix, views[0].width, views[0].height)
     images = {k + 1: Image(k + 1, v.name, 1, None, v.features.xy) for k, v in enumerate(views)}
     geometries = {}
     for a, b in itertools.combinations(range(len(views)), 2):
-        matches = match_descriptors(views[a].features.descriptors, views[b].features.descriptors)
+        matches = strecha_matches(scene, a, b)
         geometries[(a + 1, b + 1)] = estimate_two_view_geometry(views[a].features.xy, views[b].features.xy, matches,
                                                                 camera, camera, TwoViewGeometryOptions(max_error=4.0))
     models, report = incremental_mapping({1: camera}, images, geometries,

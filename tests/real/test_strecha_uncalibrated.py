@@ -17,7 +17,6 @@ import pytest
 from photogram.camera import Camera
 from photogram.datasets.strecha import STRECHA_SCENES
 from photogram.evaluation import GroundTruthCamera, evaluate
-from photogram.features.matching import match_descriptors
 from photogram.geometry.two_view import TwoViewGeometryOptions, estimate_two_view_geometry
 from photogram.scene.reconstruction import Image
 from photogram.sfm.projective import uncalibrated_mapping
@@ -26,7 +25,7 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.mark.parametrize("scene", STRECHA_SCENES)
-def test_uncalibrated_reconstruction(scene: str, strecha_views) -> None:
+def test_uncalibrated_reconstruction(scene: str, strecha_views, strecha_matches) -> None:
     views = strecha_views[scene]
     w, h = views[0].width, views[0].height
     guess = Camera("SIMPLE_RADIAL", w, h, [1.2 * max(w, h), w / 2, h / 2, 0.0])
@@ -36,7 +35,7 @@ def test_uncalibrated_reconstruction(scene: str, strecha_views) -> None:
     for a, b in itertools.combinations(range(len(views)), 2):
         if b - a > 4:
             continue
-        m = match_descriptors(views[a].features.descriptors, views[b].features.descriptors)
+        m = strecha_matches(scene, a, b)
         matches[(a + 1, b + 1)] = m
         geometries[(a + 1, b + 1)] = estimate_two_view_geometry(views[a].features.xy, views[b].features.xy, m,
                                                                 None, None, TwoViewGeometryOptions(max_error=4.0))

@@ -58,17 +58,14 @@ def test_viewer_without_webgl_says_so_in_the_page(room_workspace, tmp_path) -> N
         driver.quit()
 
 
-def test_fountain_report_in_chromium(tmp_path) -> None:
-    """fountain-P11 reconstructed (at 700 px for time), evaluated, reported and opened in Chromium."""
+def test_fountain_report_in_chromium(fountain_workspace, tmp_path) -> None:
+    """fountain-P11 reconstructed, evaluated, reported and opened in Chromium. The reconstruction is the
+    session's shared one (tests/conftest.py: 700 px, no intrinsics given, a copy here); this test used to
+    reconstruct at 700 px with the ground-truth camera itself. Measured: 11/11 views, ~7k points."""
     from photogram.cli import main
-    from photogram.datasets.strecha import shared_data_dir
 
-    scene = shared_data_dir() / "strecha-fountain-P11"
-    if not scene.is_dir():
-        pytest.skip(f"real dataset {scene} not found (set PHOTOGRAM_DATA)")
-    ws = tmp_path / "fountain"
-    assert main(["reconstruct", str(scene / "images"), "-o", str(ws), "--camera",
-                 str(scene / "gt_dense_cameras" / "0000.jpg.camera"), "--max-image-size", "700", "--quiet"]) == 0
+    scene = fountain_workspace.images.parent
+    ws = fountain_workspace.copy(tmp_path / "fountain")
     assert main(["evaluate", str(ws), "--gt", f"strecha:{scene / 'gt_dense_cameras'}"]) == 0
     report = write_report(ws)
     page = report.read_text()
