@@ -9,6 +9,7 @@ top-left pixel at (0.5, 0.5)), even when detection ran on a downscaled copy.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -150,6 +151,20 @@ def detect_sift_keypoints(gray: np.ndarray, sift: cv2.SIFT, max_locations: int, 
     return [keypoints[i] for i in order[keep]]
 
 
+def _octave_field_for_scale(octave_fields: np.ndarray, scale: float, layers_per_octave: int = 3) -> np.ndarray:
+    """OpenCV ``KeyPoint.octave`` fields (octave in the low byte, signed; layer in the next; the
+    interpolation offset above) moved by ``log2(scale)`` octaves, rounded to a layer, for copies of the
+    keypoints ``scale`` times larger; never below OpenCV's first (upsampled) octave, layers 1..3."""
+    octave = octave_fields & 255
+    octave = np.where(octave < 128, octave, octave - 256)
+    layer = (octave_fields >> 8) & 255
+    level = octave * layers_per_octave + layer + round(layers_per_octave * math.log2(scale))
+    level = np.maximum(level, 1 - layers_per_octave)  # octave -1, layer 1
+    new_octave = (level - 1) // layers_per_octave
+    new_layer = level - layers_per_octave * new_octave
+    return (octave_fields & ~0xFFFF) | (new_octave & 255) | (new_layer << 8)
+
+
 def describe_sift(gray: np.ndarray, keypoints: list, sift: cv2.SIFT, root_sift: bool,
                   dsp_scales: np.ndarray | None = None) -> tuple[list, np.ndarray | None]:
     """SIFT descriptors of given OpenCV keypoints, optionally domain-size pooled.
@@ -169,9 +184,15 @@ def describe_sift(gray: np.ndarray, keypoints: list, sift: cv2.SIFT, root_sift: 
         if desc is None or len(keypoints) == 0:
             return keypoints, None
     else:
-        # one compute call over all scaled copies: OpenCV builds the scale pyramid once
-        scaled = [cv2.KeyPoint(kp.pt[0], kp.pt[1], kp.size * float(scale), kp.angle, kp.response, kp.octave,
-                               kp.class_id) for scale in dsp_scales for kp in keypoints]
+        # one compute call over all scaled copies: OpenCV builds the scale pyramid once. Each copy is
+        # described on the pyramid level of its own size, as a keypoint detected at that size would be:
+        # on the keypoint's level the window of a 3x copy covers 9x the pixels (DSP cost 3x lower)
+        octaves = np.array([kp.octave for kp in keypoints], dtype=np.int64)
+        scaled = []
+        for scale in dsp_scales:
+            moved = _octave_field_for_scale(octaves, float(scale))
+            scaled += [cv2.KeyPoint(kp.pt[0], kp.pt[1], kp.size * float(scale), kp.angle, kp.response, int(octave),
+                                    kp.class_id) for kp, octave in zip(keypoints, moved, strict=True)]
         scaled, desc = sift.compute(gray, scaled)
         if desc is None or len(scaled) != len(dsp_scales) * len(keypoints):
             raise RuntimeError("OpenCV dropped keypoints while computing domain-size pooled descriptors")
