@@ -244,10 +244,14 @@ def add_dense_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("dense")
     g.add_argument("--dense-size", type=int_range(16), default=None,
                    help="longest side of the depth maps (default {=dense.options.max_image_size})")
+    g.add_argument("--dense-method", choices=("sweep", "patchmatch"), default=None,
+                   help="depth maps by a fronto-parallel plane sweep (fast preview) or by PatchMatch (slanted "
+                        "planes, per-pixel view selection; slower, more accurate on slanted surfaces) started "
+                        "from the sweep at a coarse size (default {=dense.options.method})")
     g.add_argument("--dense-neighbours", type=positive_int, default=None,
                    help="source views per depth map (default {=dense.options.neighbours.max_neighbours})")
     g.add_argument("--dense-window", type=positive_int, default=None,
-                   help="NCC window half size (default {=dense.options.sweep.window_radius}: 7x7)")
+                   help="NCC window half size of the plane sweep (default {=dense.options.sweep.window_radius}: 7x7)")
     g.add_argument("--min-consistent", type=positive_int, default=None,
                    help="source views that must agree with a fused pixel (default "
                         "{=dense.options.fusion.min_consistent})")
@@ -328,6 +332,7 @@ def config_updates(args: argparse.Namespace) -> dict[str, Any]:
     put(given("gcp_refine_intrinsics"), "georeferencing.control_points.refine_intrinsics")
     put(given("dense"), "dense.enabled")
     put(given("dense_size"), "dense.options.max_image_size")
+    put(given("dense_method"), "dense.options.method")
     put(given("dense_neighbours"), "dense.options.neighbours.max_neighbours")
     put(given("dense_window"), "dense.options.sweep.window_radius")
     put(given("min_consistent"), "dense.options.fusion.min_consistent")

@@ -8,6 +8,8 @@ undistort (and features for the two-view stereo matcher); the pipeline's dense a
 * :mod:`~photogram.dense.stereo`: rectification from poses, SGBM / BM, left–right check, depth.
 * :mod:`~photogram.dense.neighbours`: source views and depth ranges from the sparse model.
 * :mod:`~photogram.dense.planesweep`: multi-view depth + normal maps (plane sweep, windowed NCC).
+* :mod:`~photogram.dense.patchmatch`: multi-view depth + normal maps by PatchMatch (slanted planes,
+  bilateral NCC, per-pixel view selection, red-black propagation), started from the sweep.
 * :mod:`~photogram.dense.fusion`: geometric consistency across views, fused points with colours,
   normals, visibility (and temperatures).
 * :mod:`~photogram.dense.mesh`: screened Poisson (Open3D, ``photogram[mesh]``) or a signed-distance

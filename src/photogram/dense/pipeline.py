@@ -2,7 +2,8 @@
 
 :func:`densify_workspace` works on a workspace (``photogram dense WORKSPACE``): model ``sparse/<k>`` is
 undistorted into ``dense/<k>/`` (``images/``, ``sparse/``: :func:`photogram.undistort.undistort_workspace`),
-then :func:`dense_reconstruct` writes there::
+then :func:`dense_reconstruct` writes there (depth maps by the plane sweep or, with
+``DenseConfig.method = "patchmatch"``, by PatchMatch)::
 
     dense/<k>/depth_maps/<name>.depth.npy    (H, W) float32 depth, NaN = invalid
               <name>.normal.npy              (H, W, 3) float32 camera-frame normals
@@ -43,6 +44,7 @@ from photogram.camera import Camera
 from photogram.dense.fusion import FusedPoints, FusionOptions, FusionView, fuse_depth_maps, write_fused
 from photogram.dense.mesh import Mesh, MeshOptions, mesh_from_points, write_mesh
 from photogram.dense.neighbours import NeighbourOptions, depth_ranges, select_neighbours
+from photogram.dense.patchmatch import PatchMatchOptions, patchmatch_depth
 from photogram.dense.planesweep import PlaneSweepOptions, plane_sweep_depth
 from photogram.executor import peak_rss_mb
 from photogram.geometry.rigid import Rigid3
@@ -50,10 +52,12 @@ from photogram.io.workspace import atomic_write_bytes, atomic_write_json, config
 from photogram.progress import progress
 from photogram.scene.reconstruction import Reconstruction
 
-__all__ = ["DenseConfig", "DenseReport", "MeshReport", "check_depth_files", "dense_reconstruct", "densify_workspace",
-           "mesh_workspace"]
+__all__ = ["DENSE_METHODS", "DenseConfig", "DenseReport", "MeshReport", "check_depth_files", "dense_reconstruct",
+           "densify_workspace", "mesh_workspace"]
 
 logger = logging.getLogger(__name__)
+
+DENSE_METHODS = ("sweep", "patchmatch")
 
 
 @dataclass(frozen=True)
@@ -64,19 +68,28 @@ class DenseConfig:
         max_image_size: depth maps are computed at this longest side (images are downscaled, never
             enlarged).
         depth_margin: the sparse points' depth range is widened by this fraction.
-        neighbours, sweep, fusion, mesh: the options of each step.
+        method: how the depth maps are computed: "sweep" (fronto-parallel plane sweep,
+            :mod:`photogram.dense.planesweep`) or "patchmatch" (slanted planes started from the sweep
+            at a coarse size, :mod:`photogram.dense.patchmatch`).
+        neighbours, sweep, patchmatch, fusion, mesh: the options of each step.
         make_mesh: mesh the fused points.
         num_workers: depth-map processes (0: one per core; 1: in this process).
     """
 
     max_image_size: int = 1600
     depth_margin: float = 0.2
+    method: str = "sweep"
     neighbours: NeighbourOptions = field(default_factory=NeighbourOptions)
     sweep: PlaneSweepOptions = field(default_factory=PlaneSweepOptions)
+    patchmatch: PatchMatchOptions = field(default_factory=PatchMatchOptions)
     fusion: FusionOptions = field(default_factory=FusionOptions)
     mesh: MeshOptions = field(default_factory=MeshOptions)
     make_mesh: bool = True
     num_workers: int = 0
+
+    def __post_init__(self) -> None:
+        if self.method not in DENSE_METHODS:
+            raise ValueError(f"dense method must be one of {', '.join(DENSE_METHODS)}, got {self.method!r}")
 
 
 @dataclass
@@ -209,8 +222,12 @@ def _depth_task(task: dict[str, Any]) -> dict[str, Any]:
         imgs.append(_load_image(Path(src["image"]), cam))
         poses.append(Rigid3(np.reshape(src["pose"][:9], (3, 3)), src["pose"][9:]))
     pose = Rigid3(np.reshape(task["pose"][:9], (3, 3)), task["pose"][9:])
-    dm = plane_sweep_depth(ref, ref_cam, pose, imgs, cams, poses, tuple(task["depth_range"]),
-                           PlaneSweepOptions(**task["sweep"]))
+    if task.get("method", "sweep") == "patchmatch":
+        dm = patchmatch_depth(ref, ref_cam, pose, imgs, cams, poses, tuple(task["depth_range"]),
+                              PatchMatchOptions(**task["patchmatch"]), sweep_options=PlaneSweepOptions(**task["sweep"]))
+    else:
+        dm = plane_sweep_depth(ref, ref_cam, pose, imgs, cams, poses, tuple(task["depth_range"]),
+                               PlaneSweepOptions(**task["sweep"]))
     stem = Path(task["stem"])
     _save_npy(stem.with_name(stem.name + ".depth.npy"), dm.depth)
     _save_npy(stem.with_name(stem.name + ".normal.npy"), dm.normal)
@@ -224,7 +241,10 @@ def _depth_task(task: dict[str, Any]) -> dict[str, Any]:
 
 
 def _worker_init() -> None:
+    import numba
+
     cv2.setNumThreads(1)
+    numba.set_num_threads(1)  # one process per core already
 
 
 def dense_reconstruct(reconstruction: Reconstruction, image_dir: str | os.PathLike, output_dir: str | os.PathLike,
@@ -282,6 +302,8 @@ def dense_reconstruct(reconstruction: Reconstruction, image_dir: str | os.PathLi
         task = {"name": im.name, "image": str(Path(image_dir) / im.name), "stem": str(depth_dir / _safe_name(im.name)),
                 "camera": [cam.width, cam.height, cam.params.tolist()], "pose": _pose(im.cam_from_world),
                 "sources": sources, "depth_range": [float(v) for v in ranges[iid]], "sweep": sweep}
+        if config.method != "sweep":  # (the sweep's tasks, and so its cached maps' hashes, are unchanged)
+            task |= {"method": config.method, "patchmatch": dataclasses.asdict(config.patchmatch)}
         task["hash"] = config_hash({k: v for k, v in task.items() if k not in ("image", "stem")}
                                    | {"sources": [{k: v for k, v in s.items() if k != "image"} for s in sources]})
         have[iid] = task

@@ -21,10 +21,9 @@ invalid. The normal map comes from the depth map (cross product of the back-proj
 differences, oriented towards the camera); the confidence map is the aggregated NCC.
 
 Cameras are pinhole (the dense stage runs on undistorted images, :mod:`photogram.undistort`); depth is
-z in the reference camera frame, in the units of the poses. PatchMatch stereo (Schönberger et al.,
-"Pixelwise view selection for unstructured multi-view stereo", ECCV 2016) would add slanted planes
-and per-pixel view selection; the fused result is checked for geometric consistency across views in
-:mod:`photogram.dense.fusion` either way.
+z in the reference camera frame, in the units of the poses. PatchMatch stereo with slanted planes and
+per-pixel view selection, started from this sweep, is :mod:`photogram.dense.patchmatch`; the fused
+result is checked for geometric consistency across views in :mod:`photogram.dense.fusion` either way.
 """
 
 from __future__ import annotations
@@ -39,7 +38,7 @@ import numpy as np
 from photogram.camera import Camera
 from photogram.geometry.rigid import Rigid3
 
-__all__ = ["DepthMap", "PlaneSweepOptions", "normals_from_depth", "plane_sweep_depth", "sweep_depths"]
+__all__ = ["DepthMap", "PlaneSweepOptions", "gray_image", "normals_from_depth", "plane_sweep_depth", "sweep_depths"]
 
 
 @dataclass(frozen=True)
@@ -102,7 +101,8 @@ class DepthMap:
     num_depths: int
 
 
-def _gray(image: np.ndarray) -> np.ndarray:
+def gray_image(image: np.ndarray) -> np.ndarray:
+    """(H, W) float32 grey levels of a (H, W[, 3+]) image (BGR uint8 through OpenCV, else the channel mean)."""
     img = np.asarray(image)
     if img.ndim == 3:
         img = cv2.cvtColor(img[:, :, :3], cv2.COLOR_BGR2GRAY) if img.dtype == np.uint8 else img[:, :, :3].mean(axis=2)
@@ -434,13 +434,13 @@ def plane_sweep_depth(image_ref: np.ndarray, camera_ref: Camera, cam_ref_from_wo
     if not images_src or not (len(images_src) == len(cameras_src) == len(cams_src_from_world)):
         raise ValueError(f"plane_sweep_depth: need S >= 1 source images with as many cameras and poses, got "
                          f"{len(images_src)}, {len(cameras_src)}, {len(cams_src_from_world)}")
-    ref = _gray(image_ref)
+    ref = gray_image(image_ref)
     h, w = ref.shape
     if (w, h) != (camera_ref.width, camera_ref.height):
         raise ValueError(f"plane_sweep_depth: reference image {w}x{h}, camera {camera_ref.width}x{camera_ref.height}")
     grays = []
     for img, cam in zip(images_src, cameras_src, strict=True):
-        g = _gray(img)
+        g = gray_image(img)
         if (g.shape[1], g.shape[0]) != (cam.width, cam.height):
             raise ValueError(f"plane_sweep_depth: source image {g.shape[1]}x{g.shape[0]}, camera "
                              f"{cam.width}x{cam.height}")
