@@ -72,7 +72,8 @@ def test_rerun_resumes_and_a_changed_config_recomputes(image_dir, tmp_path, capl
         assert changed.processed == 4
         assert len(ws.db.all_two_view_geometries()) == 0
         assert ws.stage_record("matching") is None and ws.stage_record("mapping") is None
-        assert max(len(k) for k in _features(tmp_path / "ws").values()) <= 150
+        # the cap counts locations (x, y, scale); each may carry two orientations
+        assert max(len(np.unique(k[:, :3], axis=0)) for k in _features(tmp_path / "ws").values()) <= 150
     assert "broken.jpg" in caplog.text  # named at every run
 
 
