@@ -47,7 +47,14 @@ import numpy as np
 
 from photogram.camera import Camera
 from photogram.camera.pixels import calibration_matrix_to_opencv
-from photogram.dense.planesweep import DepthMap, PlaneSweepOptions, gray_image, plane_sweep_depth
+from photogram.dense.planesweep import (
+    DepthMap,
+    PlaneSweepOptions,
+    gray_image,
+    insert_sorted,
+    plane_sweep_depth,
+    warped_window_sums,
+)
 from photogram.geometry.rigid import Rigid3
 
 __all__ = ["PatchMatchOptions", "patchmatch_depth"]
@@ -196,46 +203,15 @@ def _plane_cost(srcs, sizes, M, b, Kinv, x, y, depth, n0, n1, n2, k, xs, ys, rv,
         h20 = M[s, 2, 0] + c2 * q0
         h21 = M[s, 2, 1] + c2 * q1
         h22 = M[s, 2, 2] + c2 * q2
-        umax = sizes[s, 0] - 1.0
-        vmax = sizes[s, 1] - 1.0
-        ms = 0.0
-        mss = 0.0
-        mrs = 0.0
-        ok = True
-        for i in range(n_samp):
-            xx = xs[i]
-            yy = ys[i]
-            den = h20 * xx + h21 * yy + h22
-            if den <= 1e-12:
-                ok = False
-                break
-            u = (h00 * xx + h01 * yy + h02) / den
-            v = (h10 * xx + h11 * yy + h12) / den
-            if not (u >= 0.0 and v >= 0.0 and u < umax and v < vmax):
-                ok = False
-                break
-            iu = int(u)
-            iv = int(v)
-            fu = u - iu
-            fv = v - iv
-            top = srcs[s, iv, iu] + fu * (srcs[s, iv, iu + 1] - srcs[s, iv, iu])
-            bottom = srcs[s, iv + 1, iu] + fu * (srcs[s, iv + 1, iu + 1] - srcs[s, iv + 1, iu])
-            val = top + fv * (bottom - top)
-            wt = wv[i]
-            ms += wt * val
-            mss += wt * val * val
-            mrs += wt * rv[i] * val
+        ok, ms, mss, mrs = warped_window_sums(srcs, s, sizes[s, 0] - 1.0, sizes[s, 1] - 1.0, h00, h01, h02, h10, h11,
+                                              h12, h20, h21, h22, xs, ys, wv, rv, n_samp)
         cost = _MAX_COST
         if ok:
             var_s = mss - ms * ms
             if var_s > 1e-6:
                 ncc = (mrs - mean_r * ms) / math.sqrt(var_r * var_s)
                 cost = 1.0 - min(max(ncc, -1.0), 1.0)
-        i = s  # insertion into the sorted source costs
-        while i > 0 and costs_src[i - 1] > cost:
-            costs_src[i] = costs_src[i - 1]
-            i -= 1
-        costs_src[i] = cost
+        insert_sorted(costs_src, s, cost)
     total = 0.0
     for s in range(k):
         total += costs_src[s]

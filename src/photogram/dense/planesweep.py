@@ -38,7 +38,8 @@ import numpy as np
 from photogram.camera import Camera
 from photogram.geometry.rigid import Rigid3
 
-__all__ = ["DepthMap", "PlaneSweepOptions", "gray_image", "normals_from_depth", "plane_sweep_depth", "sweep_depths"]
+__all__ = ["DepthMap", "PlaneSweepOptions", "gray_image", "insert_sorted", "normals_from_depth", "plane_sweep_depth",
+           "sweep_depths", "warped_window_sums"]
 
 
 @dataclass(frozen=True)
@@ -245,6 +246,51 @@ def normals_from_depth(depth: np.ndarray, camera: Camera) -> np.ndarray:
     return n.astype(np.float32)
 
 
+@numba.njit(cache=True, inline="always")
+def warped_window_sums(srcs, s, umax, vmax, h00, h01, h02, h10, h11, h12, h20, h21, h22, xs, ys, weights, ref_values,
+                       n):  # pragma: no cover - compiled
+    """Weighted sums over the n window samples (xs, ys) of a reference pixel of source ``s``, sampled
+    bilinearly through the homography (h00 .. h22, row-major, OpenCV pixels): (inside, Σ w v, Σ w v²,
+    Σ w r v) with v the source values and r ``ref_values``; inside is False (sums partial) as soon as a
+    sample maps behind the source camera or outside [0, umax) x [0, vmax). Shared by the sweep's
+    refinement and PatchMatch (weights 1, or bilateral)."""
+    sum_v = 0.0
+    sum_vv = 0.0
+    sum_rv = 0.0
+    for i in range(n):
+        xx = xs[i]
+        yy = ys[i]
+        den = h20 * xx + h21 * yy + h22
+        if den <= 1e-12:
+            return False, sum_v, sum_vv, sum_rv
+        u = (h00 * xx + h01 * yy + h02) / den
+        v = (h10 * xx + h11 * yy + h12) / den
+        if not (u >= 0.0 and v >= 0.0 and u < umax and v < vmax):
+            return False, sum_v, sum_vv, sum_rv
+        iu = int(u)
+        iv = int(v)
+        fu = u - iu
+        fv = v - iv
+        top = srcs[s, iv, iu] + fu * (srcs[s, iv, iu + 1] - srcs[s, iv, iu])
+        bottom = srcs[s, iv + 1, iu] + fu * (srcs[s, iv + 1, iu + 1] - srcs[s, iv + 1, iu])
+        val = top + fv * (bottom - top)
+        wt = weights[i]
+        sum_v += wt * val
+        sum_vv += wt * val * val
+        sum_rv += wt * ref_values[i] * val
+    return True, sum_v, sum_vv, sum_rv
+
+
+@numba.njit(cache=True, inline="always")
+def insert_sorted(values, count, value):  # pragma: no cover - compiled
+    """Insert ``value`` into the ascending ``values[:count]`` (``values`` has room for one more)."""
+    i = count
+    while i > 0 and values[i - 1] > value:
+        values[i] = values[i - 1]
+        i -= 1
+    values[i] = value
+
+
 @numba.njit(cache=True)
 def _refine_kernel(ref, srcs, sizes, A, B, depth0, half, n_hyp, k, radius, stride, out_depth,
                    out_ncc):  # pragma: no cover - compiled
@@ -259,6 +305,7 @@ def _refine_kernel(ref, srcs, sizes, A, B, depth0, half, n_hyp, k, radius, strid
     xs = np.empty(side * side)
     ys = np.empty(side * side)
     rv = np.empty(side * side)
+    ones = np.ones(side * side)
     for y in range(h):
         for x in range(w):
             d0 = depth0[y, x]
@@ -300,45 +347,15 @@ def _refine_kernel(ref, srcs, sizes, A, B, depth0, half, n_hyp, k, radius, strid
                     h20 = A[s, 2, 0] + B[s, 2, 0] * inv
                     h21 = A[s, 2, 1] + B[s, 2, 1] * inv
                     h22 = A[s, 2, 2] + B[s, 2, 2] * inv
-                    umax = sizes[s, 0] - 1.0
-                    vmax = sizes[s, 1] - 1.0
-                    ss = 0.0
-                    sss = 0.0
-                    srs = 0.0
-                    ok = True
-                    for i in range(n):
-                        xx = xs[i]
-                        yy = ys[i]
-                        den = h20 * xx + h21 * yy + h22
-                        if den <= 1e-12:
-                            ok = False
-                            break
-                        u = (h00 * xx + h01 * yy + h02) / den
-                        v = (h10 * xx + h11 * yy + h12) / den
-                        if not (u >= 0.0 and v >= 0.0 and u < umax and v < vmax):
-                            ok = False
-                            break
-                        iu = int(u)
-                        iv = int(v)
-                        fu = u - iu
-                        fv = v - iv
-                        top = srcs[s, iv, iu] + fu * (srcs[s, iv, iu + 1] - srcs[s, iv, iu])
-                        bottom = srcs[s, iv + 1, iu] + fu * (srcs[s, iv + 1, iu + 1] - srcs[s, iv + 1, iu])
-                        val = top + fv * (bottom - top)
-                        ss += val
-                        sss += val * val
-                        srs += rv[i] * val
+                    ok, ss, sss, srs = warped_window_sums(srcs, s, sizes[s, 0] - 1.0, sizes[s, 1] - 1.0, h00, h01,
+                                                          h02, h10, h11, h12, h20, h21, h22, xs, ys, ones, rv, n)
                     cost = 2.0
                     if ok:
                         var_s = n * sss - ss * ss
                         if var_s > 1e-9:
                             ncc = (n * srs - sr * ss) / np.sqrt(var_r * var_s)
                             cost = 1.0 - min(max(ncc, -1.0), 1.0)
-                    i = s  # insertion into the sorted source costs
-                    while i > 0 and costs_src[i - 1] > cost:
-                        costs_src[i] = costs_src[i - 1]
-                        i -= 1
-                    costs_src[i] = cost
+                    insert_sorted(costs_src, s, cost)
                 total = 0.0
                 for s in range(k):
                     total += costs_src[s]
