@@ -92,22 +92,25 @@ def gps_enu(images: Path) -> dict[str, np.ndarray]:
     return dict(zip(names, enu, strict=True))
 
 
-def gps_rmse(centres: dict[str, list[float]], gps: dict[str, np.ndarray]) -> tuple[float, int]:
-    """RMSE (m) of the model's camera centres against the GPS after a robust Sim3 (fitted with
-    :func:`photogram.georef.robust_sim3`, scored over every image of the model), and the count."""
+def gps_rmse(centres: dict[str, list[float]], target: dict[str, np.ndarray],
+             sigmas: tuple[float, float, float] | None = None) -> tuple[float, int]:
+    """RMSE (m) of the model's camera centres against ``target`` positions of the same images (the
+    EXIF GPS, or another model's centres in that frame) after a robust Sim3 (fitted with
+    :func:`photogram.georef.robust_sim3` at ``sigmas`` metres, default the GPS accuracy; scored over
+    every image of the model), and the count."""
     from photogram.geo import DEFAULT_GPS_ACCURACY
     from photogram.georef import robust_sim3
 
-    names = [n for n in centres if n in gps]
+    names = [n for n in centres if n in target]
     if len(names) < 3:
         return math.nan, len(names)
     source = np.array([centres[n] for n in names], dtype=np.float64)
-    target = np.array([gps[n] for n in names], dtype=np.float64)
+    goal = np.array([target[n] for n in names], dtype=np.float64)
     try:
-        sim, _ = robust_sim3(source, target, sigmas=np.asarray(DEFAULT_GPS_ACCURACY))
+        sim, _ = robust_sim3(source, goal, sigmas=np.asarray(sigmas or DEFAULT_GPS_ACCURACY))
     except ValueError:  # degenerate centres
         return math.nan, len(names)
-    residual = sim.apply(source) - target
+    residual = sim.apply(source) - goal
     return float(np.sqrt(np.mean(np.sum(residual**2, axis=1)))), len(names)
 
 
@@ -138,20 +141,6 @@ def run_photogram(images: Path, ws: Path, pairs: str = PAIRS) -> dict:
     mapping = json.loads((ws / "reports" / "mapping.json").read_text())
     return {"seconds": seconds, "models": models, "cameras": cameras, "unregistered": mapping.get("unregistered", {}),
             "mapping_seconds": mapping.get("seconds", {})}
-
-
-def centre_rms_to(reference: dict[str, list[float]], centres: dict[str, list[float]]) -> tuple[float, int]:
-    """RMS (m) of ``centres`` against a ``reference`` model's camera centres of the same images, after a
-    robust Sim3 onto the reference (0.5 m scale), and the count; the reference is in the GPS frame."""
-    from photogram.georef import robust_sim3
-
-    names = [n for n in centres if n in reference]
-    if len(names) < 3:
-        return math.nan, len(names)
-    source = np.array([centres[n] for n in names], dtype=np.float64)
-    target = np.array([reference[n] for n in names], dtype=np.float64)
-    sim, _ = robust_sim3(source, target, sigmas=np.full(3, 0.5))
-    return float(np.sqrt(np.mean(np.sum((sim.apply(source) - target) ** 2, axis=1)))), len(names)
 
 
 def _summary(label: str, models: list[dict], seconds: float, gps: dict, total: int) -> dict:
@@ -223,7 +212,9 @@ def main() -> int:
               f"its GPS RMSE {gps_rmse(ref_centres, gps)[0]:.3f} m), camera centres after a Sim3, RMS:")
         tools = [("photogram", mine)] + ([("pycolmap", colmap)] if colmap else [])
         for label, result in tools:
-            rms, count = centre_rms_to(ref_centres, result["models"][0]["centres"] if result["models"] else {})
+            # onto the reference model at 0.5 m (its centres are far better than the GPS's metres)
+            rms, count = gps_rmse(result["models"][0]["centres"] if result["models"] else {}, ref_centres,
+                                  (0.5, 0.5, 0.5))
             print(f"  {label:<10} {rms:.3f} m over {count} images")
     gcp = {}
     if not args.skip_gcp:

@@ -24,7 +24,7 @@ from photogram.executor import Executor, peak_rss_mb, resolve_executor
 from photogram.features.guided import guided_matches
 from photogram.features.harris import extract_harris
 from photogram.features.matching import match_descriptors
-from photogram.features.pairs import parse_pair_spec, select_pairs
+from photogram.features.pairs import ViewMetadata, parse_pair_spec, select_pairs
 from photogram.features.sift import extract_sift
 from photogram.geometry.relative_pose import fundamental_from_relative_pose
 from photogram.geometry.two_view import estimate_two_view_geometry, ideal_pixels
@@ -343,7 +343,6 @@ def view_metadata(workspace: Workspace, images: dict, cameras: dict) -> dict:
     """Image id -> :class:`photogram.features.pairs.ViewMetadata` of the images whose metadata give an
     attitude and a height above ground (drone XMP), for footprint-based ``gps:K`` pairs."""
     from photogram.attitude import attitude_from_exif
-    from photogram.features.pairs import ViewMetadata
 
     metadata = current_metadata(workspace, _recorded_image_dir(workspace, required=False), "matching")
     views = {}

@@ -94,8 +94,11 @@ def knn_pairs(ids: np.ndarray, points: np.ndarray, k: int, max_distance: float |
                                       else float(max_distance))
     dist, nbr = np.atleast_2d(dist)[:, 1:], np.atleast_2d(nbr)[:, 1:]
     ok = np.isfinite(dist) & (nbr < n)
-    a = np.repeat(ids, kk - 1).reshape(n, kk - 1)[ok]
-    b = ids[np.minimum(nbr, n - 1)][ok]
+    return _unordered_pairs(np.repeat(ids, kk - 1).reshape(n, kk - 1)[ok], ids[np.minimum(nbr, n - 1)][ok])
+
+
+def _unordered_pairs(a: np.ndarray, b: np.ndarray) -> set[tuple[int, int]]:
+    """The pairs (min, max) of the ids ``a[i]``, ``b[i]``, without self-pairs."""
     keep = a != b
     a, b = a[keep], b[keep]
     return set(zip(np.minimum(a, b).tolist(), np.maximum(a, b).tolist(), strict=True))
@@ -183,10 +186,7 @@ def footprint_pairs(ids: np.ndarray, corners: np.ndarray, samples: np.ndarray, k
     if max_distance is not None and positions is not None:
         near = np.linalg.norm(positions[a] - positions[b], axis=1) <= float(max_distance)
         a, b = a[near], b[near]
-    a, b = ids[a], ids[b]
-    keep = a != b
-    a, b = a[keep], b[keep]
-    return set(zip(np.minimum(a, b).tolist(), np.maximum(a, b).tolist(), strict=True))
+    return _unordered_pairs(ids[a], ids[b])
 
 
 @dataclass(frozen=True)
@@ -220,18 +220,18 @@ def gps_pairs(images: dict[int, str], priors, k: int, max_distance: float | None
     index = priors.lookup(ids) if priors is not None else np.full(len(ids), -1)
     has = index >= 0
     with_gps = ids[has]
+    centres = priors.centers[index[has]] if has.any() else np.zeros((0, 3))
     views = views or {}
-    if has.sum() >= 2 and all(int(i) in views and views[int(i)].height_m > 0 for i in with_gps):
+    if len(with_gps) >= 2 and all(int(i) in views and views[int(i)].height_m > 0 for i in with_gps):
         chosen = [views[int(i)] for i in with_gps]
         corners, samples = ground_footprints(
-            priors.centers[index[has]], np.stack([v.world_from_cam for v in chosen]),
-            np.array([v.height_m for v in chosen]), np.stack([v.calibration for v in chosen]),
-            np.array([v.size for v in chosen], dtype=np.float64))
-        pairs = footprint_pairs(with_gps, corners, samples, k, priors.centers[index[has], :2], max_distance)
+            centres, np.stack([v.world_from_cam for v in chosen]), np.array([v.height_m for v in chosen]),
+            np.stack([v.calibration for v in chosen]), np.array([v.size for v in chosen], dtype=np.float64))
+        pairs = footprint_pairs(with_gps, corners, samples, k, centres[:, :2], max_distance)
         logger.info("pairs gps:%d: neighbours by ground-footprint overlap (metadata attitude and height of %d "
                     "images)", k, len(with_gps))
     else:
-        pairs = knn_pairs(with_gps, priors.centers[index[has], :2], k, max_distance) if has.sum() >= 2 else set()
+        pairs = knn_pairs(with_gps, centres[:, :2], k, max_distance) if len(with_gps) >= 2 else set()
     if not has.all():  # images without GPS: their neighbours in name (flight) order
         by_name = sorted(images, key=lambda i: images[i])
         position = {image_id: n for n, image_id in enumerate(by_name)}

@@ -491,7 +491,7 @@ def _dms_to_degrees(value: object, ref: object) -> float | None:
 #: again (a record made before the XMP attitude was read lacks it).
 EXIF_READER_VERSION = 3
 
-#: XMP attitude tags -> ExifInfo field: DJI gimbal and flight angles, senseFly autopilot angles.
+#: XMP tags -> ExifInfo field: DJI gimbal and flight angles, senseFly autopilot angles, height above ground.
 _XMP_FIELD_TAGS = {
     b"drone-dji:GimbalYawDegree": "gimbal_yaw_deg", b"drone-dji:GimbalPitchDegree": "gimbal_pitch_deg",
     b"drone-dji:GimbalRollDegree": "gimbal_roll_deg", b"drone-dji:FlightYawDegree": "airframe_yaw_deg",
