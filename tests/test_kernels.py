@@ -29,9 +29,9 @@ def test_groups_name_kernels_with_matching_signatures() -> None:
     assert set(_kernels.RECONSTRUCTION_GROUPS) <= set(KERNEL_GROUPS)
     for groups in TASK_KERNELS.values():
         assert set(groups) <= set(KERNEL_GROUPS)
-    from photogram.pipeline import _match_and_verify
+    from photogram.features.pair_matching import match_and_verify
 
-    assert kernel_groups_for(_match_and_verify) == ("matching", "two_view")
+    assert kernel_groups_for(match_and_verify) == ("matching", "two_view")
     assert kernel_groups_for(len) == ()
     with pytest.raises(ValueError, match="unknown kernel group"):
         _kernels.missing_kernels(["no-such-group"])

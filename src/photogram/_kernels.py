@@ -115,7 +115,7 @@ RECONSTRUCTION_GROUPS: tuple[str, ...] = ("matching", "two_view", "mapping")
 
 # the kernel groups a worker task needs, by the task's "module.function" (see photogram.executor)
 TASK_KERNELS: dict[str, tuple[str, ...]] = {
-    "photogram.pipeline._match_and_verify": ("matching", "two_view"),
+    "photogram.features.pair_matching.match_and_verify": ("matching", "two_view"),
 }
 
 NOTICE = "compiling kernels, first run only"

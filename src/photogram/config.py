@@ -48,10 +48,9 @@ from typing import Any
 from photogram.ba.control_points import ControlPointOptions
 from photogram.dense.pipeline import DenseConfig
 from photogram.features.harris import HarrisOptions
-from photogram.features.matching import MatchingOptions
+from photogram.features.pair_matching import MatchConfig
 from photogram.features.sift import SiftOptions
 from photogram.geo import DEFAULT_GPS_ACCURACY
-from photogram.geometry.two_view import TwoViewGeometryOptions
 from photogram.radiance.options import TrainConfig
 from photogram.sfm.global_mapper import GlobalMapperOptions
 from photogram.sfm.incremental import MapperOptions
@@ -128,36 +127,6 @@ class FeatureConfig:
         if self.detector not in DETECTORS:
             raise ConfigError(f"unknown detector {self.detector!r} (features.detector); use 'sift', 'harris' or "
                               "'liop'")
-
-
-@dataclass(frozen=True)
-class MatchConfig:
-    """Pair selection, matching and verification.
-
-    Attributes:
-        pairs: "exhaustive", "sequential", "file", "gps:K[:R]" (K nearest by GPS, within R metres),
-            "retrieval:K" (K most similar by visual words), or a "+"-joined union (:func:`image_pairs`).
-        sequential_window: with "sequential", each image is matched with the next this many.
-        pairs_file: with "file", a text file of image-name pairs, one pair per line (COLMAP's
-            match_list format: ``name1 name2``; ``#`` comments).
-        num_workers: processes matching and verifying pairs (0: one per CPU core; 1: in process).
-        guided: after verification, search the unmatched keypoints again inside the epipolar band
-            (``guided_max_error`` pixels) of the pair's E or F, and add those matches to the inliers.
-        matching: ratio test, mutual check.
-        verification: two-view geometry options.
-        seed: RANSAC seed; each pair draws from its own generator seeded by (seed, id1, id2), so the
-            result of a pair does not depend on the order or the process it ran in.
-    """
-
-    pairs: str = "exhaustive"
-    sequential_window: int = 10
-    pairs_file: str | None = None
-    matching: MatchingOptions = field(default_factory=MatchingOptions)
-    verification: TwoViewGeometryOptions = field(default_factory=lambda: TwoViewGeometryOptions(max_error=4.0))
-    num_workers: int = 0
-    guided: bool = False
-    guided_max_error: float = 2.0
-    seed: int = 0
 
 
 @dataclass(frozen=True)

@@ -21,13 +21,10 @@ import numpy as np
 from photogram.camera import Camera, camera_model
 from photogram.config import FeatureConfig, MatchConfig, PipelineConfig
 from photogram.executor import Executor, peak_rss_mb, resolve_executor
-from photogram.features.guided import guided_matches
 from photogram.features.harris import extract_harris
-from photogram.features.matching import match_descriptors
+from photogram.features.pair_matching import match_and_verify, worker_init
 from photogram.features.pairs import ViewMetadata, parse_pair_spec, select_pairs
 from photogram.features.sift import extract_sift
-from photogram.geometry.relative_pose import fundamental_from_relative_pose
-from photogram.geometry.two_view import estimate_two_view_geometry, ideal_pixels
 from photogram.io.camera_files import read_camera_file
 from photogram.io.images import (
     EXIF_READER_VERSION,
@@ -43,7 +40,6 @@ from photogram.io.images import (
 from photogram.io.workspace import Workspace, atomic_write_json, config_hash
 from photogram.progress import progress
 from photogram.scene.reconstruction import Image, Reconstruction
-from photogram.scene.two_view_geometry import TwoViewConfiguration
 from photogram.sfm.incremental import MapperOptions, MappingReport, incremental_mapping
 
 logger = logging.getLogger(__name__)
@@ -587,59 +583,6 @@ def image_pairs(images: dict[int, str], config: MatchConfig, db=None,
     raise ValueError(f"unknown pair pattern {config.pairs!r}; use 'exhaustive', 'sequential' or 'file'")
 
 
-_WORKER: dict = {}
-
-
-def _worker_init(database: str, config: MatchConfig, blas_threads: int | None = None) -> None:
-    from photogram.features.matching import IndexCache
-    from photogram.io.colmap_db import ColmapDatabase
-
-    if blas_threads is not None:  # several matching processes: one BLAS thread each, no oversubscription
-        from threadpoolctl import threadpool_limits
-
-        _WORKER["blas_limit"] = threadpool_limits(limits=blas_threads, user_api="blas")
-    _WORKER["db"] = ColmapDatabase(database, readonly=True)
-    _WORKER["config"] = config
-    _WORKER["cache"] = {}
-    _WORKER["indices"] = IndexCache(max_size=65)  # as many images as the descriptor cache holds
-
-
-def _worker_load(image_id: int, index: bool = False) -> tuple:
-    """(keypoints, descriptors) of an image, read once per worker (at most 65 images kept); with
-    ``index`` also its search index (:func:`~photogram.features.matching.build_index`), built once."""
-    cache = _WORKER["cache"]
-    if image_id not in cache:
-        if len(cache) > 64:
-            cache.clear()
-        db = _WORKER["db"]
-        cache[image_id] = (db.read_keypoints(image_id)[:, :2].astype(np.float64), db.read_descriptors(image_id))
-    if not index:
-        return cache[image_id]
-    return (*cache[image_id], _WORKER["indices"].get(image_id, cache[image_id][1], _WORKER["config"].matching))
-
-
-def _match_and_verify(pair: tuple[int, int], cameras: tuple[Camera, Camera]):
-    config = _WORKER["config"]
-    if config.matching.search != "exact":  # an approximate search: each image's index built once
-        (k1, d1, index1), (k2, d2, index2) = _worker_load(pair[0], True), _worker_load(pair[1], True)
-        matches = match_descriptors(d1, d2, config.matching, index1=index1, index2=index2)
-    else:
-        (k1, d1), (k2, d2) = _worker_load(pair[0]), _worker_load(pair[1])
-        matches = match_descriptors(d1, d2, config.matching)
-    rng = np.random.default_rng([config.seed, *pair])
-    geometry = estimate_two_view_geometry(k1, k2, matches, cameras[0], cameras[1], config.verification, rng)
-    if config.guided and geometry.config in (TwoViewConfiguration.CALIBRATED, TwoViewConfiguration.UNCALIBRATED):
-        F = (fundamental_from_relative_pose(geometry.cam2_from_cam1, cameras[0], cameras[1])
-             if geometry.config == TwoViewConfiguration.CALIBRATED else geometry.F)
-        u1, u2 = ideal_pixels(cameras[0], k1), ideal_pixels(cameras[1], k2)
-        extra = guided_matches(u1, u2, d1, d2, F, geometry.inlier_matches, config.guided_max_error,
-                               config.matching.ratio, config.matching.max_distance)
-        if len(extra):
-            geometry.inlier_matches = np.vstack([geometry.inlier_matches, extra])
-            matches = np.vstack([matches, extra])
-    return pair, matches, geometry
-
-
 def run_matching(workspace: Workspace, config: PipelineConfig | None = None, *,
                  executor: Executor | None = None) -> StageReport:
     """The matching stage: match the selected pairs and verify each geometrically (``config.matching``);
@@ -676,7 +619,7 @@ def run_matching(workspace: Workspace, config: PipelineConfig | None = None, *,
     pair_cameras = [(cameras[images[p[0]].camera_id], cameras[images[p[1]].camera_id]) for p in todo]
     # each worker reads the (committed) features itself; results come back here to be written
     runner = resolve_executor(executor, config.num_workers, len(todo), min_parallel=4)
-    results = runner.map(_match_and_verify, todo, pair_cameras, initializer=_worker_init,
+    results = runner.map(match_and_verify, todo, pair_cameras, initializer=worker_init,
                          initargs=(str(db.path), config, 1 if runner.parallel else None), chunksize=4)
     try:
         for result in progress(results, total=len(todo), desc="matching", unit="pair"):

@@ -178,7 +178,7 @@ def test_index_cache_builds_one_index_per_image_and_stays_bounded(search: str) -
 
 @pytest.mark.parametrize("search", ["kdtree", "ivf"])
 def test_matching_workers_build_each_image_index_once(tmp_path, search: str) -> None:
-    from photogram import pipeline
+    from photogram.features import pair_matching
 
     rng = np.random.default_rng(4)
     path = tmp_path / "database.db"
@@ -192,20 +192,20 @@ def test_matching_workers_build_each_image_index_once(tmp_path, search: str) -> 
             db.add_descriptors(image, (0.45 * d / d.max()).astype(np.float32))
         cameras, ids = db.cameras(), sorted(db.image_ids())
     config = MatchConfig(matching=MatchingOptions(search=search), num_workers=1)
-    pipeline._worker_init(str(path), config)
+    pair_matching.worker_init(str(path), config)
     try:
         pairs = [(a, b) for i, a in enumerate(ids) for b in ids[i + 1:]]
         for pair in pairs:
-            _, matches, _ = pipeline._match_and_verify(pair, (cameras[1], cameras[1]))
+            _, matches, _ = pair_matching.match_and_verify(pair, (cameras[1], cameras[1]))
             assert len(matches) > 100
-        assert pipeline._WORKER["indices"].builds == len(ids)
+        assert pair_matching._WORKER["indices"].builds == len(ids)
         # the exact search builds none
-        pipeline._worker_init(str(path), MatchConfig(num_workers=1))
-        pipeline._match_and_verify(pairs[0], (cameras[1], cameras[1]))
-        assert pipeline._WORKER["indices"].builds == 0
+        pair_matching.worker_init(str(path), MatchConfig(num_workers=1))
+        pair_matching.match_and_verify(pairs[0], (cameras[1], cameras[1]))
+        assert pair_matching._WORKER["indices"].builds == 0
     finally:
-        pipeline._WORKER["db"].close()
-        pipeline._WORKER.clear()
+        pair_matching._WORKER["db"].close()
+        pair_matching._WORKER.clear()
 
 
 def test_matching_options_are_checked() -> None:
