@@ -54,8 +54,10 @@ class TwoViewGeometryOptions:
             ``min_num_inliers`` either (``RansacOptions.min_num_inliers``): a pair of n matches stops
             after log(1 − p) / log(1 − (min_num_inliers / n)ˢ) samples at most, which ends the search on
             small hopeless pairs early (about half the verification time of an exhaustive matching of
-            the lego views). Off by default: the pairs' results change with the iteration counts, and
-            the lego reconstruction then registered a view rotated by 180 degrees.
+            the lego views). This is the stopping rule of the question verification asks (is there a
+            model of at least ``min_num_inliers`` inliers?), with the confidence ``confidence``; it only
+            changes pairs of fewer than ``min_num_inliers / min_inlier_ratio`` matches, which end
+            DEGENERATE unless such a model is found.
     """
 
     max_error: float = 2.0
@@ -69,7 +71,7 @@ class TwoViewGeometryOptions:
     min_inlier_ratio: float = 0.25
     model_selection: str = "inlier_ratio"
     gric_min_sigma_px: float = 0.1
-    bound_by_min_inliers: bool = False
+    bound_by_min_inliers: bool = True
 
     def __post_init__(self) -> None:
         if self.model_selection not in ("inlier_ratio", "gric"):
