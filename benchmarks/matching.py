@@ -15,12 +15,13 @@ pairs (a two-view geometry other than undefined/degenerate with at least one inl
 total inliers. Data: ``nerf-synthetic-lego-subset`` (25 views, 800x800, 300 pairs) and
 ``strecha-fountain-P11`` (11 views at 1600 px, 55 pairs); a data set that is absent is skipped.
 
-photogram runs once per variant of ``--search`` (comma-separated ``SEARCH[@N][+2way][+bound]``:
+photogram runs once per variant of ``--search`` (comma-separated ``SEARCH[@N][+2way][+bound|+nobound]``:
 ``exact`` brute force, ``kdtree`` FLANN kd-trees as COLMAP up to 3.11, ``ivf`` an inverted file over k-means
 cells as COLMAP since 3.12 (pycolmap 4's FAISS IVF-flat), ``@N`` leaves checked per kd-tree query or cells
-probed per IVF query, ``+2way`` the ratio test both ways, ``+bound`` RANSAC bounded by the minimum inlier count
-(``TwoViewGeometryOptions.bound_by_min_inliers``); default ``exact,kdtree,ivf``); the product default variant
-(:class:`~photogram.config.MatchConfig` defaults) always runs.
+probed per IVF query, ``+2way`` the ratio test both ways, ``+bound`` / ``+nobound`` RANSAC bounded by the
+minimum inlier count or not (``TwoViewGeometryOptions.bound_by_min_inliers``, on by default); default
+``exact,kdtree,ivf``); the product default variant (:class:`~photogram.config.MatchConfig` defaults) always runs,
+and a variant with the same options as another runs once.
 
 Run: ``python benchmarks/matching.py [--datasets lego,fountain] [--search exact,kdtree,ivf] [--guided] [--work DIR]``;
 with ``--work`` the feature workspaces are kept and reused. The last line is ``RESULT
@@ -84,16 +85,16 @@ def _child_features(images: str, camera: str, out: str, max_size: int, guided: b
 def parse_variant(name: str) -> tuple:
     """(:class:`~photogram.features.matching.MatchingOptions`,
     :class:`~photogram.geometry.two_view.TwoViewGeometryOptions`) of a variant name
-    ``SEARCH[@N][+2way][+bound]`` (ValueError on anything else)."""
+    ``SEARCH[@N][+2way][+bound|+nobound]`` (ValueError on anything else)."""
     from dataclasses import replace
 
     from photogram.config import MatchConfig
     from photogram.features.matching import MatchingOptions
 
     base, *flags = name.split("+")
-    unknown = [f for f in flags if f not in ("2way", "bound")]
+    unknown = [f for f in flags if f not in ("2way", "bound", "nobound")]
     if unknown:
-        raise ValueError(f"variant {name!r}: unknown suffix '+{unknown[0]}' (use +2way, +bound)")
+        raise ValueError(f"variant {name!r}: unknown suffix '+{unknown[0]}' (use +2way, +bound, +nobound)")
     search, at, checks = base.partition("@")
     extra = {}
     if at:
@@ -101,8 +102,8 @@ def parse_variant(name: str) -> tuple:
             raise ValueError(f"variant {name!r}: '@N' takes a positive integer, after 'kdtree' or 'ivf' only")
         extra["kdtree_checks" if search == "kdtree" else "ivf_probes"] = int(checks)
     verification = MatchConfig().verification
-    if "bound" in flags:
-        verification = replace(verification, bound_by_min_inliers=True)
+    if "bound" in flags or "nobound" in flags:
+        verification = replace(verification, bound_by_min_inliers="bound" in flags)
     return MatchingOptions(search=search, ratio_both_ways="2way" in flags, **extra), verification
 
 
@@ -231,11 +232,11 @@ def main() -> int:
     parser.add_argument("--guided", action="store_true", help="guided matching for both engines")
     parser.add_argument("--work", default=None, help="keep (and reuse) the feature workspaces in this folder")
     parser.add_argument("--search", default="exact,kdtree,ivf",
-                        help="comma-separated photogram variants SEARCH[@N][+2way][+bound]: exact (brute force), "
-                             "kdtree (FLANN kd-trees), ivf (inverted file over k-means cells), @N leaves per "
-                             "kd-tree query or cells probed per IVF query, +2way ratio test both ways, +bound "
-                             "RANSAC bounded by the minimum inlier count (default exact,kdtree,ivf; the product "
-                             "default always runs)")
+                        help="comma-separated photogram variants SEARCH[@N][+2way][+bound|+nobound]: "
+                             "exact (brute force), kdtree (FLANN kd-trees), ivf (inverted file over k-means "
+                             "cells), @N leaves per kd-tree query or cells probed per IVF query, +2way ratio "
+                             "test both ways, +bound or +nobound RANSAC bounded by the minimum inlier count or "
+                             "not (bounded by default); default exact,kdtree,ivf; the product default always runs")
     parser.add_argument("--child", nargs=7, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
@@ -248,12 +249,15 @@ def main() -> int:
     if unknown:
         parser.error(f"unknown data set {unknown[0]!r}; choose from {', '.join(DATASETS)}")
     default = default_variant()
-    variants = [default] + [v for v in dict.fromkeys(v.strip() for v in args.search.split(",")) if v and v != default]
-    for variant in variants:
+    variants, seen = [], []
+    for variant in [default] + [v.strip() for v in args.search.split(",") if v.strip()]:
         try:
-            parse_variant(variant)
+            options = parse_variant(variant)
         except ValueError as exc:
             parser.error(str(exc))
+        if options not in seen:  # a variant with the default's options (e.g. "exact" = "exact+bound") runs once
+            variants.append(variant)
+            seen.append(options)
     keys, extra_keys = [], []
     with tempfile.TemporaryDirectory(prefix="photogram-matching-") as tmp:
         work = Path(args.work) if args.work else Path(tmp)
