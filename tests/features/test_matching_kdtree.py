@@ -200,7 +200,7 @@ def test_matching_workers_build_each_image_index_once(tmp_path, search: str) -> 
             assert len(matches) > 100
         assert pair_matching._WORKER["indices"].builds == len(ids)
         # the exact search builds none
-        pair_matching.worker_init(str(path), MatchConfig(num_workers=1))
+        pair_matching.worker_init(str(path), MatchConfig(matching=MatchingOptions(search="exact"), num_workers=1))
         pair_matching.match_and_verify(pairs[0], (cameras[1], cameras[1]))
         assert pair_matching._WORKER["indices"].builds == 0
     finally:

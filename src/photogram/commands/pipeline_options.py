@@ -163,8 +163,8 @@ def add_match_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--search", choices=("exact", "kdtree", "ivf"), default=None,
                    help="nearest-neighbour search of the descriptor matching: exact (brute force), kdtree "
                         "(FLANN randomised kd-trees, COLMAP's earlier CPU matcher) or ivf (an inverted file over "
-                        "k-means cells, as COLMAP's current CPU matcher; about 1.8x faster than exact on 8192 "
-                        "features per image); the approximate two may miss a few true nearest neighbours; "
+                        "k-means cells, as COLMAP's default CPU matcher; about 2x faster than exact on 10 000 "
+                        "descriptors per image); the approximate two may miss a few true nearest neighbours; "
                         "default {=matching.matching.search}")
     p.add_argument("--pairs-file", type=existing_file, default=None, metavar="FILE",
                    help="match only these image-name pairs (one pair per line)")

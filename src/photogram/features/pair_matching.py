@@ -41,7 +41,10 @@ class MatchConfig:
         num_workers: processes matching and verifying pairs (0: one per CPU core; 1: in process).
         guided: after verification, search the unmatched keypoints again inside the epipolar band
             (``guided_max_error`` pixels) of the pair's E or F, and add those matches to the inliers.
-        matching: ratio test, mutual check.
+        matching: ratio test, mutual check, nearest-neighbour search: by default the inverted file over
+            k-means cells ("ivf", as COLMAP's default CPU matcher, FAISS IVF-flat), about twice as fast as
+            the brute force on 10 000 descriptors per image for about 4 % fewer verified inliers on
+            fountain-P11 (``benchmarks/matching.py``); ``MatchingOptions(search="exact")`` for brute force.
         verification: two-view geometry options.
         seed: RANSAC seed; each pair draws from its own generator seeded by (seed, id1, id2), so the
             result of a pair does not depend on the order or the process it ran in.
@@ -50,7 +53,7 @@ class MatchConfig:
     pairs: str = "exhaustive"
     sequential_window: int = 10
     pairs_file: str | None = None
-    matching: MatchingOptions = field(default_factory=MatchingOptions)
+    matching: MatchingOptions = field(default_factory=lambda: MatchingOptions(search="ivf"))
     verification: TwoViewGeometryOptions = field(default_factory=lambda: TwoViewGeometryOptions(max_error=4.0))
     num_workers: int = 0
     guided: bool = False
