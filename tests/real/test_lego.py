@@ -1,15 +1,18 @@
 """nerf-synthetic lego (25 sparse views on a hemisphere, K from camera_angle_x): what the mapper reaches.
 
-The issue's target is all 25 views in one model. Reached so far (DSP-SIFT, guided matching): the largest
-model holds 15-16 views depending on the RANSAC seed (15 at the default seed 0; seeds 0-6 give
-15, 15, 15, 15, 16, 15, 15), every one correctly posed. Before the mapper checked a weakly supported PnP
-pose against the image's verified pairs (``MapperOptions.abs_pose_max_pair_rotation_deg``), seeds 1
-and 2 brought in view r_4 rotated by about 180 degrees from 30 PnP inliers on the symmetric parts. The
-others sit 38-51 degrees from any view of that
-model, where the few correct matches are outnumbered by matches on the model's repeated and symmetric
-parts: looser matching (ratio 0.9) joins 19 views but 4 of them come in rotated by about 180 degrees
-(COLMAP makes the same mistake and splits the set into two models). This test guards the reached level
-and, above all, that no view is registered with a wrong pose.
+The issue's target is all 25 views in one model. Reached so far (DSP-SIFT, guided matching, the default
+IVF search and RANSAC bounded by the minimum inlier count): the largest model holds 17 views at the default
+seed, RRE max 0.37 degrees, and the other 8 form two correct models of 5 and 3 (with the exact search and
+no bound it was 15-16 depending on the seed). Before the mapper checked a weakly supported PnP pose
+against the image's verified pairs (``MapperOptions.abs_pose_max_pair_rotation_deg``), seeds 1 and 2
+brought in view r_4 rotated by about 180 degrees from 30 PnP inliers on the symmetric parts. The views
+left out sit 38-51 degrees from any view of that model, where the few correct matches are outnumbered by
+matches on the model's repeated and symmetric parts: looser matching (ratio 0.9) joins 19 views but 4 of
+them come in rotated by about 180 degrees, and COLMAP's matching (the ratio test both ways) leaves r_4's
+only pairs to the model all symmetric mismatches, so r_4 comes in rotated by 180 degrees from 103 inliers
+and 7 more views follow it (COLMAP's own mapper on its own matches takes r_4, r_15 and r_22 rotated by 180
+degrees too). This test guards the reached level and, above all, that no view is registered with a wrong
+pose.
 """
 
 from __future__ import annotations

@@ -94,7 +94,9 @@ def test_registered_rotations_and_control_points(calibrated):
     assert check.labels == ["P1", "P2", "P3", "P4", "P5", "P6"]
     assert check.loo_rmse < 0.08  # metres (exhaustive run: 0.009 m)
     assert np.all(check.reprojection_error_px < 3.0)  # pixels (manual marker measurements)
-    assert 0.5 < check.scale < 5.0  # our model's units are arbitrary, the survey's metres
+    # metres per model unit: the model's unit is the initial pair's baseline, which the mapper chooses (17.9 with
+    # the IVF search, about 1-5 with the exact one), so only its sign and finiteness are a property
+    assert np.isfinite(check.scale) and check.scale > 0
 
 
 def test_temperatures_are_the_raw_counts_and_track_the_surface(calibrated):
