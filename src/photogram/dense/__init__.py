@@ -14,6 +14,11 @@ undistort (and features for the two-view stereo matcher); the pipeline's dense a
   normals, visibility (and temperatures).
 * :mod:`~photogram.dense.mesh`: screened Poisson (Open3D, ``photogram[mesh]``) or a signed-distance
   surface with marching cubes; PLY and OBJ.
+* :mod:`~photogram.dense.raster`: a z-buffer rasteriser of a mesh into a posed camera (face ids, depth,
+  barycentrics), through the camera model with its distortion.
+* :mod:`~photogram.dense.texture`: texture atlases after Waechter et al. 2014 (per-face view selection
+  with occlusion and photo-consistency, charts, seam levelling), float atlases of radiometric images,
+  OBJ + MTL + PNG and binary glTF; not yet a pipeline stage.
 * :mod:`~photogram.dense.pipeline`: ``densify_workspace(workspace)``, ``mesh_workspace(workspace)`` and
   ``dense_reconstruct(model, images, out)``.
 """
