@@ -1159,13 +1159,18 @@ def run_mesh(workspace: Workspace, config: PipelineConfig | None = None) -> Mesh
     """The mesh stage: a surface of the fused points of model ``config.dense.model``
     (:func:`photogram.dense.pipeline.mesh_workspace` with ``config.dense.options.mesh``: ``meshed.ply``,
     ``meshed.obj``, ``reports/mesh.json``), skipped when it already ran on the same points with the same
-    options. Too few oriented points to mesh is a warning (the fused points stay), not an error."""
+    options; then, with ``config.dense.options.texture``, its texture (``textured.obj/.mtl/.png``,
+    ``textured.glb``; ``config.dense.options.texture_options``, images at ``dense.options.max_image_size``).
+    Too few oriented points to mesh is a warning (the fused points stay), not an error; so is a failed
+    texturing (the mesh stays)."""
     from photogram.dense.pipeline import mesh_workspace
 
     config = config if config is not None else PipelineConfig()
+    dense = config.dense.options
     start = time.perf_counter()
     try:
-        mesh = mesh_workspace(workspace.root, config.dense.options.mesh, config.dense.model)
+        mesh = mesh_workspace(workspace.root, dense.mesh, config.dense.model, texture=dense.texture,
+                              texture_options=dense.texture_options, max_image_size=dense.max_image_size)
     except ValueError as err:
         logger.warning("mesh: no mesh of dense/%d: %s", config.dense.model, err)
         return MeshStageReport("mesh", 0, 0, {f"dense/{config.dense.model}": str(err)}, time.perf_counter() - start)

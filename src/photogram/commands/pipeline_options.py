@@ -258,6 +258,9 @@ def add_dense_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--mesh-method", choices=("auto", "poisson", "sdf"), default=None,
                    help="auto (default): screened Poisson when Open3D is installed (photogram[mesh]), else sdf")
     g.add_argument("--no-mesh", action="store_true", default=None, help="stop after the fused points")
+    g.add_argument("--no-texture", action="store_true", default=None,
+                   help="mesh without texturing it (default: textured.obj/.mtl/.png and textured.glb from the "
+                        "images at the depth maps' size; config dense.options.texture)")
 
 
 def _gps_accuracy(text: str):
@@ -339,6 +342,8 @@ def config_updates(args: argparse.Namespace) -> dict[str, Any]:
     put(given("mesh_method"), "dense.options.mesh.method")
     if given("no_mesh"):
         updates["dense.options.make_mesh"] = False
+    if given("no_texture"):
+        updates["dense.options.texture"] = False
     if given("no_report"):
         updates["report"] = False
     return updates

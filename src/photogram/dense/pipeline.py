@@ -11,10 +11,14 @@ then :func:`dense_reconstruct` writes there (depth maps by the plane sweep or, w
               <name>.json                    config hash, sources, depth range, time (written last)
     dense/<k>/fused.ply, fused.ply.vis       fused points (:mod:`photogram.dense.fusion`)
     dense/<k>/meshed.ply, meshed.obj         the mesh (:mod:`photogram.dense.mesh`)
+    dense/<k>/textured.obj (+ .mtl, .png)    the textured mesh (:mod:`photogram.dense.texture`; mesh stage)
+    dense/<k>/textured.glb                   the same as binary glTF 2.0
 
 and the workspace gets ``reports/dense.json`` and the pictures ``reports/dense_fused.png`` and
 ``reports/dense_mesh.png``. In the pipeline the mesh is its own stage: :func:`mesh_workspace` meshes
-``fused.ply`` (``reports/mesh.json``), skipped when the points and its options are unchanged.
+``fused.ply`` (``reports/mesh.json``), skipped when the points and its options are unchanged, then
+textures the mesh (``DenseConfig.texture``) from the undistorted images at the depth maps' size
+(:func:`texture_workspace_mesh`); a texturing failure is a warning that keeps the mesh.
 
 A depth map whose ``.json`` holds the same hash (same options, cameras, poses, sources and depth range)
 and sound maps (:func:`check_depth_files`: readable, float32, the right shapes, valid values) is not
@@ -46,6 +50,7 @@ from photogram.dense.mesh import Mesh, MeshOptions, mesh_from_points, write_mesh
 from photogram.dense.neighbours import NeighbourOptions, depth_ranges, select_neighbours
 from photogram.dense.patchmatch import PatchMatchOptions, patchmatch_depth
 from photogram.dense.planesweep import PlaneSweepOptions, plane_sweep_depth
+from photogram.dense.texture import TextureOptions
 from photogram.executor import peak_rss_mb
 from photogram.geometry.rigid import Rigid3
 from photogram.io.workspace import atomic_write_bytes, atomic_write_json, config_hash
@@ -53,7 +58,7 @@ from photogram.progress import progress
 from photogram.scene.reconstruction import Reconstruction
 
 __all__ = ["DENSE_METHODS", "DenseConfig", "DenseReport", "MeshReport", "check_depth_files", "dense_reconstruct",
-           "densify_workspace", "mesh_workspace"]
+           "densify_workspace", "depth_map_cameras", "mesh_workspace", "texture_workspace_mesh"]
 
 logger = logging.getLogger(__name__)
 
@@ -73,6 +78,10 @@ class DenseConfig:
             at a coarse size, :mod:`photogram.dense.patchmatch`).
         neighbours, sweep, patchmatch, fusion, mesh: the options of each step.
         make_mesh: mesh the fused points.
+        texture: texture the mesh in the mesh stage (:func:`mesh_workspace`: ``textured.obj/.mtl/.png``
+            and ``textured.glb``), from the undistorted images at the depth maps' size
+            (``max_image_size``). :func:`dense_reconstruct`'s own mesh is not textured.
+        texture_options: the texturing's options (:class:`photogram.dense.texture.TextureOptions`).
         num_workers: depth-map processes (0: one per core; 1: in this process).
     """
 
@@ -85,6 +94,8 @@ class DenseConfig:
     fusion: FusionOptions = field(default_factory=FusionOptions)
     mesh: MeshOptions = field(default_factory=MeshOptions)
     make_mesh: bool = True
+    texture: bool = True
+    texture_options: TextureOptions = field(default_factory=TextureOptions)
     num_workers: int = 0
 
     def __post_init__(self) -> None:
@@ -138,6 +149,16 @@ def _safe_name(name: str) -> str:
 def _scaled(camera: Camera, max_size: int) -> Camera:
     scale = min(1.0, max_size / max(camera.width, camera.height))
     return camera.copy() if scale >= 1.0 else camera.rescaled(scale)
+
+
+def depth_map_cameras(reconstruction: Reconstruction, max_image_size: int) -> dict[int, Camera]:
+    """{registered image id: PINHOLE camera} at the depth maps' size: each image's (undistorted, pinhole)
+    camera downscaled to ``max_image_size`` on its longest side (never enlarged)."""
+    out = {}
+    for iid in reconstruction.registered_image_ids():
+        c = _scaled(reconstruction.cameras[reconstruction.images[iid].camera_id], max_image_size)
+        out[iid] = Camera("PINHOLE", c.width, c.height, [c.focal_length_x, c.focal_length_y, *c.principal_point])
+    return out
 
 
 def _load_image(path: Path, camera: Camera) -> np.ndarray:
@@ -277,10 +298,7 @@ def dense_reconstruct(reconstruction: Reconstruction, image_dir: str | os.PathLi
     start = time.perf_counter()
     neighbours = select_neighbours(reconstruction, config.neighbours)
     ranges = depth_ranges(reconstruction, config.depth_margin)
-    cameras = {iid: _scaled(reconstruction.cameras[reconstruction.images[iid].camera_id], config.max_image_size)
-               for iid in reconstruction.registered_image_ids()}
-    cameras = {iid: Camera("PINHOLE", c.width, c.height, [c.focal_length_x, c.focal_length_y, *c.principal_point])
-               for iid, c in cameras.items()}
+    cameras = depth_map_cameras(reconstruction, config.max_image_size)
     images = reconstruction.images
     sweep = dataclasses.asdict(config.sweep)
     tasks, have = [], {}
@@ -475,7 +493,12 @@ def densify_workspace(workspace: str | os.PathLike, config: DenseConfig | None =
 
 @dataclass
 class MeshReport:
-    """What the mesh stage did: ``reports/mesh.json``."""
+    """What the mesh stage did: ``reports/mesh.json``.
+
+    ``texture`` is None when texturing is off; else the texturing's figures (``charts``, ``atlas_size``
+    [width, height], ``faces_textured``, ``faces_untextured``, ``views``, ``seconds``, ``reused``, and
+    ``missing_images`` when some were not found), or ``{"error": why}`` when it failed (the mesh stays).
+    """
 
     method: str | None = None
     num_points: int = 0
@@ -484,21 +507,118 @@ class MeshReport:
     seconds: float = 0.0
     reused: bool = False
     files: dict[str, str] = field(default_factory=dict)
+    texture: dict[str, Any] | None = None
 
     def to_json(self) -> dict[str, Any]:
-        return {"title": "Mesh", **dataclasses.asdict(self)}
+        return {"title": "Mesh", **json.loads(json.dumps(dataclasses.asdict(self), default=float))}
 
     def lines(self) -> list[str]:
-        return [f"mesh ({self.method}): {self.num_points} fused points -> {self.num_vertices} vertices, "
+        rows = [f"mesh ({self.method}): {self.num_points} fused points -> {self.num_vertices} vertices, "
                 f"{self.num_faces} faces" + (" (reused)" if self.reused else f", {self.seconds:.1f} s")]
+        tex = self.texture
+        if tex is not None and "error" in tex:
+            rows.append(f"texture: none ({tex['error']})")
+        elif tex is not None:
+            width, height = tex.get("atlas_size", (0, 0))
+            rows.append(f"texture: {tex.get('charts', 0)} charts from {tex.get('views', 0)} views, atlas "
+                        f"{width}x{height}, {tex.get('faces_textured', 0)} faces textured, "
+                        f"{tex.get('faces_untextured', 0)} untextured"
+                        + (" (reused)" if tex.get("reused") else f", {tex.get('seconds', 0.0):.1f} s"))
+            if tex.get("missing_images"):
+                rows.append(f"  texture: {len(tex['missing_images'])} images not found, e.g. "
+                            f"{tex['missing_images'][0]}")
+        return rows
 
 
-def mesh_workspace(workspace: str | os.PathLike, options: MeshOptions | None = None,
-                   model_index: int = 0) -> MeshReport:
+TEXTURE_FILES = ("textured.obj", "textured.mtl", "textured.png", "textured.glb")
+_TEXTURE_KEYS = {"textured.obj": "textured_obj", "textured.mtl": "textured_mtl", "textured.png": "textured_png",
+                 "textured.glb": "textured_glb"}
+
+
+def texture_workspace_mesh(dense_dir: str | os.PathLike, vertices: np.ndarray, faces: np.ndarray,
+                           max_image_size: int = DenseConfig.max_image_size,
+                           options: TextureOptions | None = None) -> tuple[dict[str, Any], dict[str, str]]:
+    """Texture a mesh of ``dense/<k>/`` with its model's registered images and write ``textured.obj``
+    (+ ``.mtl``, ``.png`` atlas) and ``textured.glb`` there (:func:`photogram.dense.texture.texture_mesh`).
+
+    The views are those of the depth maps: the undistorted model ``dense_dir/sparse`` and images
+    ``dense_dir/images``, cameras downscaled to ``max_image_size`` (:func:`depth_map_cameras`), each
+    image read (BGR uint8, resized to its camera) only when the texturing asks for it. Images not
+    found are left out with a warning naming them.
+
+    Args:
+        dense_dir: the dense folder ``WORKSPACE/dense/<k>``.
+        vertices: (V, 3) float world positions; faces: (F, 3) int, counter-clockwise from outside.
+        max_image_size: the depth maps' longest side, pixels.
+        options: the texturing's options.
+    Returns:
+        (statistics, {file key: path}) — see :class:`MeshReport` for the statistics.
+    Raises:
+        FileNotFoundError: no undistorted model, or none of its images found.
+        ValueError: from :func:`~photogram.dense.texture.texture_mesh` (e.g. the atlas exceeds
+            ``options.max_atlas_size``).
+    """
+    from photogram.dense.texture import texture_mesh, write_glb, write_textured_obj
+    from photogram.io.colmap_model import read_model
+
+    out = Path(dense_dir)
+    if not (out / "sparse").is_dir():
+        raise FileNotFoundError(f"{out / 'sparse'}: no undistorted model to texture from")
+    start = time.perf_counter()
+    rec = read_model(out / "sparse")
+    cameras = depth_map_cameras(rec, max_image_size)
+    image_dir = out / "images"
+    missing, loaders = [], {}
+    for iid in list(cameras):
+        path = image_dir / rec.images[iid].name
+        if not path.is_file():
+            missing.append(str(path))
+            del cameras[iid]
+            continue
+        loaders[iid] = (lambda p=path, c=cameras[iid]: _load_image(p, c))
+    if not cameras:
+        raise FileNotFoundError(f"none of the {len(missing)} images of the model was found in {image_dir} "
+                                f"(e.g. {missing[0] if missing else 'no registered image'})")
+    if missing:
+        logger.warning("texture: %d of %d images not found, textured without them: %s", len(missing),
+                       len(missing) + len(cameras), ", ".join(missing[:5]) + (" ..." if len(missing) > 5 else ""))
+    poses = {iid: rec.images[iid].cam_from_world for iid in cameras}
+    textured = texture_mesh(vertices, faces, cameras, poses, loaders, options or TextureOptions())
+    obj, mtl, png = write_textured_obj(out / "textured.obj", textured)
+    glb = write_glb(out / "textured.glb", textured)
+    untextured = int(np.sum(textured.face_views < 0))
+    stats = {"charts": int(textured.stats.get("charts", 0)),
+             "atlas_size": [int(v) for v in textured.atlas.shape[1::-1]],
+             "faces_textured": len(textured.faces) - untextured, "faces_untextured": untextured,
+             "views": len(np.unique(textured.face_views[textured.face_views >= 0])),
+             "seconds": time.perf_counter() - start, "reused": False}
+    if missing:
+        stats["missing_images"] = missing
+    files = {"textured_obj": str(obj), "textured_mtl": str(mtl), "textured_png": str(png), "textured_glb": str(glb)}
+    return stats, files
+
+
+def _file_stamp(path: Path) -> list[int] | None:
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return [st.st_size, st.st_mtime_ns]
+
+
+def mesh_workspace(workspace: str | os.PathLike, options: MeshOptions | None = None, model_index: int = 0, *,
+                   texture: bool = True, texture_options: TextureOptions | None = None,
+                   max_image_size: int = DenseConfig.max_image_size) -> MeshReport:
     """The mesh stage of a workspace: a surface of ``dense/<model_index>/fused.ply``
     (:func:`photogram.dense.mesh.mesh_from_ply`) written as ``meshed.ply`` and ``meshed.obj`` beside it,
     with ``reports/mesh.json`` and the picture ``reports/dense_mesh.png``. Skipped when it already ran
     with the same options on the same fused points (and its files are there).
+
+    With ``texture``, the mesh is then textured (:func:`texture_workspace_mesh`, the depth maps' image
+    size ``max_image_size``): ``textured.obj`` (+ ``.mtl``, ``.png``) and ``textured.glb`` beside it,
+    the figures under ``texture`` in the report; skipped when done with the same options on the same
+    mesh, model and images. A texturing failure is a warning naming the problem; the mesh and its
+    report stay, with ``texture: {"error": ...}``.
 
     Raises:
         FileNotFoundError: no fused points (run the dense stage first).
@@ -506,9 +626,11 @@ def mesh_workspace(workspace: str | os.PathLike, options: MeshOptions | None = N
     """
     from photogram.dense.mesh import mesh_from_ply
     from photogram.io.colmap_model import read_model
+    from photogram.io.ply import read_ply
     from photogram.io.workspace import Workspace
 
     options = options or MeshOptions()
+    texture_options = texture_options or TextureOptions()
     root = Path(workspace)
     ws = Workspace(root, must_exist=True)
     out = root / "dense" / str(model_index)
@@ -522,23 +644,85 @@ def mesh_workspace(workspace: str | os.PathLike, options: MeshOptions | None = N
     digest = config_hash({"mesh": dataclasses.asdict(options), "fused": points_digest})
     report_path = ws.reports_dir / "mesh.json"
     stage = f"mesh_{model_index}"
+    report, mesh = None, None
     if ws.is_done(stage, digest) and report_path.is_file() and (out / "meshed.ply").is_file():
         try:
             fields = {k: v for k, v in json.loads(report_path.read_text()).items() if k != "title"}
-            return dataclasses.replace(MeshReport(**fields), reused=True)
+            report = dataclasses.replace(MeshReport(**fields), reused=True)
         except (OSError, ValueError, TypeError):
             pass  # an unreadable report: meshed again
-    ws.mark_started(stage, digest)
-    start = time.perf_counter()
-    mesh, cloud = mesh_from_ply(fused, options)
-    report = MeshReport(mesh.method, len(cloud["points"]), len(mesh.vertices), len(mesh.faces))
-    for ext in ("ply", "obj"):
-        write_mesh(out / f"meshed.{ext}", mesh)
-        report.files[f"mesh_{ext}"] = str(out / f"meshed.{ext}")
-    report.seconds = time.perf_counter() - start
-    if len(mesh.faces):
-        report.files["mesh_png"] = write_mesh_picture(mesh, read_model(out / "sparse"), cloud["points"],
-                                                      ws.reports_dir / "dense_mesh.png")
-    atomic_write_json(report_path, report.to_json())
-    ws.mark_done(stage, digest, {"faces": report.num_faces})
+    if report is None:
+        ws.mark_started(stage, digest)
+        for name in TEXTURE_FILES:  # a texture of an earlier mesh must not outlive it
+            (out / name).unlink(missing_ok=True)
+        start = time.perf_counter()
+        mesh, cloud = mesh_from_ply(fused, options)
+        report = MeshReport(mesh.method, len(cloud["points"]), len(mesh.vertices), len(mesh.faces))
+        for ext in ("ply", "obj"):
+            write_mesh(out / f"meshed.{ext}", mesh)
+            report.files[f"mesh_{ext}"] = str(out / f"meshed.{ext}")
+        report.seconds = time.perf_counter() - start
+        if len(mesh.faces):
+            report.files["mesh_png"] = write_mesh_picture(mesh, read_model(out / "sparse"), cloud["points"],
+                                                          ws.reports_dir / "dense_mesh.png")
+        atomic_write_json(report_path, report.to_json())  # the mesh is safe before the texturing starts
+        ws.mark_done(stage, digest, {"faces": report.num_faces})
+    before = _stored(report)
+    for key in _TEXTURE_KEYS.values():
+        report.files.pop(key, None)
+    if not texture or not report.num_faces:
+        report.texture = None
+    else:
+        report.texture = _texture_step(ws, out, model_index, mesh, report.texture, texture_options, max_image_size,
+                                       report.files, read_ply)
+    after = _stored(report)
+    if after != before:
+        atomic_write_json(report_path, after)
     return report
+
+
+def _stored(report: MeshReport) -> dict[str, Any]:
+    """The report as ``reports/mesh.json`` holds it: "reused" says what the run that wrote it did, and
+    a reused mesh or texture was not recomputed, so the stored flags stay False."""
+    out = report.to_json() | {"reused": False}
+    if out.get("texture") and "reused" in out["texture"]:
+        out["texture"] = out["texture"] | {"reused": False}
+    return out
+
+
+def _texture_step(ws, out: Path, model_index: int, mesh: Mesh | None, previous: dict | None,
+                  options: TextureOptions, max_image_size: int, files: dict[str, str], read_ply) -> dict[str, Any]:
+    """The texturing of :func:`mesh_workspace`: its figures (``files`` gets the textured files), reused
+    when done with the same inputs; ``{"error": why}`` with a warning when it fails."""
+    stage = f"texture_{model_index}"
+    image_dir = out / "images"
+    try:
+        names = sorted(os.listdir(image_dir)) if image_dir.is_dir() else []
+    except OSError:
+        names = []
+    digest = config_hash({"texture": dataclasses.asdict(options), "max_image_size": int(max_image_size),
+                          "mesh": _file_stamp(out / "meshed.ply"),
+                          "sparse": [[f, _file_stamp(out / "sparse" / f)] for f in sorted(os.listdir(out / "sparse"))]
+                          if (out / "sparse").is_dir() else None,
+                          "images": [[n, _file_stamp(image_dir / n)] for n in names]})
+    if (ws.is_done(stage, digest) and previous and "error" not in previous
+            and all((out / name).is_file() for name in TEXTURE_FILES)):
+        files.update({key: str(out / name) for name, key in _TEXTURE_KEYS.items()})
+        return previous | {"reused": True}
+    ws.mark_started(stage, digest)
+    try:
+        if mesh is None:
+            ply = read_ply(out / "meshed.ply")
+            vertices, faces = ply["points"], ply["faces"]
+        else:
+            vertices, faces = mesh.vertices, mesh.faces
+        stats, written = texture_workspace_mesh(out, vertices, faces, max_image_size, options)
+    except Exception as err:  # an optional product: the mesh is written and stays
+        why = f"{type(err).__name__}: {err}"
+        logger.warning("texture: no textured mesh of %s (the mesh is kept): %s", out, why)
+        for name in TEXTURE_FILES:
+            (out / name).unlink(missing_ok=True)
+        return {"error": why}
+    files.update(written)
+    ws.mark_done(stage, digest, {"charts": stats["charts"], "faces_textured": stats["faces_textured"]})
+    return stats

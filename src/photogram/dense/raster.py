@@ -27,7 +27,7 @@ import numpy as np
 from photogram.camera import Camera
 from photogram.geometry.rigid import Rigid3
 
-__all__ = ["Raster", "project_vertices", "rasterize", "rasterize_projected"]
+__all__ = ["Raster", "check_mesh", "project_vertices", "rasterize", "rasterize_projected"]
 
 
 @dataclass
@@ -109,7 +109,9 @@ def _raster_kernel(px, z, faces, width, height, near, face_ids, depth, bary):  #
                     bary[row, col, 2] = w2 * izc * zz
 
 
-def _check_mesh(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def check_mesh(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(V, 3) float64 vertices and (F, 3) int64 faces of a triangle mesh, checked (shapes, integer
+    indices within 0..V-1); raises ValueError naming the problem."""
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces)
     if v.ndim != 2 or v.shape[1] != 3:
@@ -156,7 +158,7 @@ def rasterize_projected(pixels: np.ndarray, depth: np.ndarray, faces: np.ndarray
     z = np.ascontiguousarray(depth, dtype=np.float64)
     if px.ndim != 2 or px.shape[1] != 2 or z.shape != (len(px),):
         raise ValueError(f"pixels must be (V, 2) and depth (V,), got {px.shape} and {z.shape}")
-    _, f = _check_mesh(np.zeros((len(px), 3)), faces)
+    _, f = check_mesh(np.zeros((len(px), 3)), faces)
     face_ids = np.full((height, width), -1, dtype=np.int32)
     zbuf = np.full((height, width), np.inf, dtype=np.float64)
     bary = np.zeros((height, width, 3), dtype=np.float32)
@@ -181,6 +183,6 @@ def rasterize(vertices: np.ndarray, faces: np.ndarray, camera: Camera, cam_from_
     Raises:
         ValueError: bad shapes or face indices out of range.
     """
-    v, f = _check_mesh(vertices, faces)
+    v, f = check_mesh(vertices, faces)
     pixels, depth = project_vertices(v, camera, cam_from_world)
     return rasterize_projected(pixels, depth, f, camera.width, camera.height, near)

@@ -64,7 +64,14 @@ import numba
 import numpy as np
 
 from photogram.camera import Camera
-from photogram.dense.raster import Raster, project_vertices, rasterize, screen_weights, triangle_pixel_box
+from photogram.dense.raster import (
+    Raster,
+    check_mesh,
+    project_vertices,
+    rasterize,
+    screen_weights,
+    triangle_pixel_box,
+)
 from photogram.geometry.rigid import Rigid3
 
 __all__ = [
@@ -636,10 +643,8 @@ def texture_mesh(vertices: np.ndarray, faces: np.ndarray, cameras: Mapping[int, 
         ValueError: bad shapes, an image missing or of the wrong size, the atlas larger than
             ``options.max_atlas_size``.
     """
-    from .raster import _check_mesh
-
     options = options or TextureOptions()
-    v, f = _check_mesh(vertices, faces)
+    v, f = check_mesh(vertices, faces)
     nf = len(f)
     face_views, _ = select_views(v, f, cameras, poses, images, options)
     adj_ptr, adj = face_adjacency(f, len(v))
