@@ -131,7 +131,14 @@ def test_fountain_reconstructed_then_dense(fountain_workspace, tmp_path) -> None
     report = json.loads((ws / "reports" / "dense.json").read_text())
     assert report["num_points"] > 50000
     assert report["median_reprojection_px"] < 1.0
-    assert json.loads((ws / "reports" / "mesh.json").read_text())["num_faces"] > 1000  # the mesh stage's report
+    mesh_report = json.loads((ws / "reports" / "mesh.json").read_text())
+    assert mesh_report["num_faces"] > 1000  # the mesh stage's report
+    texture = mesh_report["texture"]  # the mesh stage textures the mesh from the 11 undistorted views
+    print(f"  texture: {texture}")
+    assert "error" not in texture and texture["views"] == 11, texture
+    assert texture["faces_textured"] > 0.8 * mesh_report["num_faces"]
+    assert (ws / "dense" / "0" / "textured.glb").stat().st_size > 1000
+    assert (ws / "dense" / "0" / "textured.png").is_file() and (ws / "dense" / "0" / "textured.obj").is_file()
     cloud = read_ply(ws / "dense" / "0" / "fused.ply")
     assert len(cloud["points"]) == report["num_points"] and "normals" in cloud
     for name in ("dense_fused.png", "dense_mesh.png"):
