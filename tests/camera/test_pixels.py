@@ -13,7 +13,7 @@ from photogram.camera import (
     pixels_from_opencv,
     pixels_to_opencv,
 )
-from photogram.camera.pixels import homography_from_opencv, homography_to_opencv, pixel_centers
+from photogram.camera.pixels import homography_from_opencv, homography_to_opencv, pixel_centers, sample_bilinear
 
 
 def test_top_left_pixel_centre():
@@ -110,3 +110,16 @@ def test_pixel_centers():
     assert pixel_centers(0).shape == (0,) and pixel_centers(4).dtype == np.float64
     # the OpenCV pixel centres (integer indices) converted
     np.testing.assert_array_equal(pixel_centers(5), pixels_from_opencv(np.c_[np.arange(5), np.zeros(5)])[:, 0])
+
+
+def test_bilinear_samples_of_a_colour_image_are_those_of_each_channel() -> None:
+    rng = np.random.default_rng(3)
+    image = rng.integers(0, 256, (7, 9, 3)).astype(np.uint8)
+    xy = np.column_stack([rng.uniform(-1, 10, 50), rng.uniform(-1, 8, 50)])
+    colour = sample_bilinear(image, xy)
+    assert colour.shape == (50, 3) and colour.dtype == np.float64
+    for c in range(3):
+        np.testing.assert_allclose(colour[:, c], sample_bilinear(image[:, :, c], xy), rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(sample_bilinear(image, [[2.5, 3.5]])[0], image[3, 2])  # a pixel centre
+    with pytest.raises(ValueError, match="values must be"):
+        sample_bilinear(np.zeros((2, 2, 2, 2)), xy)

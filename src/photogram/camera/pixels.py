@@ -40,6 +40,7 @@ __all__ = [
     "pixel_centers",
     "pixels_from_opencv",
     "pixels_to_opencv",
+    "sample_bilinear",
 ]
 
 #: Offset added to an OpenCV pixel coordinate to get the photogram/COLMAP coordinate (pixels).
@@ -144,3 +145,42 @@ def pixel_centers(count: int) -> np.ndarray:
         (count,) float64 ``[0.5, 1.5, ..., count - 0.5]``: pixel index (the OpenCV centre) + 0.5.
     """
     return np.arange(count) + OPENCV_PIXEL_OFFSET
+
+
+def sample_bilinear(values: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Bilinear interpolation of an image at sub-pixel positions.
+
+    Pixel convention of COLMAP / photogram: the centre of pixel (column c, row r) is at
+    (c + 0.5, r + 0.5), so a position exactly on a pixel centre returns that pixel's value. Positions
+    outside the image centres are clamped to the border pixels (a keypoint lies inside its image);
+    NaN neighbours give NaN. The weights are exact (float64), unlike ``cv2.remap``'s 1/32-pixel
+    fixed-point weights, so radiometric values are interpolated without quantisation.
+
+    Args:
+        values: (H, W) or (H, W, C) image values (any real dtype; computed in float64).
+        xy: (M, 2) positions (x right, y down) in pixels.
+    Returns:
+        (M,) or (M, C) float64 interpolated values.
+    """
+    img = np.asarray(values)
+    pts = np.asarray(xy, dtype=np.float64)
+    if img.ndim not in (2, 3):
+        raise ValueError(f"values must be (H, W) or (H, W, C), got {img.shape}")
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"xy must be (M, 2), got {pts.shape}")
+    h, w = img.shape[:2]
+    x = np.clip(pts[:, 0] - OPENCV_PIXEL_OFFSET, 0.0, w - 1.0)
+    y = np.clip(pts[:, 1] - OPENCV_PIXEL_OFFSET, 0.0, h - 1.0)
+    x0 = np.minimum(np.floor(x).astype(np.int64), max(w - 2, 0))
+    y0 = np.minimum(np.floor(y).astype(np.int64), max(h - 2, 0))
+    x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
+    fx, fy = x - x0, y - y0
+    if img.ndim == 3:
+        fx, fy = fx[:, None], fy[:, None]
+
+    def at(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        return img[rows, cols].astype(np.float64)  # only the samples' neighbours are converted
+
+    top = at(y0, x0) * (1.0 - fx) + at(y0, x1) * fx
+    bottom = at(y1, x0) * (1.0 - fx) + at(y1, x1) * fx
+    return top * (1.0 - fy) + bottom * fy

@@ -531,8 +531,7 @@ class MeshReport:
 
 
 TEXTURE_FILES = ("textured.obj", "textured.mtl", "textured.png", "textured.glb")
-_TEXTURE_KEYS = {"textured.obj": "textured_obj", "textured.mtl": "textured_mtl", "textured.png": "textured_png",
-                 "textured.glb": "textured_glb"}
+_TEXTURE_KEYS = {name: name.replace(".", "_") for name in TEXTURE_FILES}  # report.files keys
 
 
 def texture_workspace_mesh(dense_dir: str | os.PathLike, vertices: np.ndarray, faces: np.ndarray,
@@ -626,7 +625,6 @@ def mesh_workspace(workspace: str | os.PathLike, options: MeshOptions | None = N
     """
     from photogram.dense.mesh import mesh_from_ply
     from photogram.io.colmap_model import read_model
-    from photogram.io.ply import read_ply
     from photogram.io.workspace import Workspace
 
     options = options or MeshOptions()
@@ -674,7 +672,7 @@ def mesh_workspace(workspace: str | os.PathLike, options: MeshOptions | None = N
         report.texture = None
     else:
         report.texture = _texture_step(ws, out, model_index, mesh, report.texture, texture_options, max_image_size,
-                                       report.files, read_ply)
+                                       report.files)
     after = _stored(report)
     if after != before:
         atomic_write_json(report_path, after)
@@ -691,7 +689,7 @@ def _stored(report: MeshReport) -> dict[str, Any]:
 
 
 def _texture_step(ws, out: Path, model_index: int, mesh: Mesh | None, previous: dict | None,
-                  options: TextureOptions, max_image_size: int, files: dict[str, str], read_ply) -> dict[str, Any]:
+                  options: TextureOptions, max_image_size: int, files: dict[str, str]) -> dict[str, Any]:
     """The texturing of :func:`mesh_workspace`: its figures (``files`` gets the textured files), reused
     when done with the same inputs; ``{"error": why}`` with a warning when it fails."""
     stage = f"texture_{model_index}"
@@ -712,6 +710,8 @@ def _texture_step(ws, out: Path, model_index: int, mesh: Mesh | None, previous: 
     ws.mark_started(stage, digest)
     try:
         if mesh is None:
+            from photogram.io.ply import read_ply
+
             ply = read_ply(out / "meshed.ply")
             vertices, faces = ply["points"], ply["faces"]
         else:

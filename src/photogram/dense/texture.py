@@ -64,6 +64,7 @@ import numba
 import numpy as np
 
 from photogram.camera import Camera
+from photogram.camera.pixels import sample_bilinear
 from photogram.dense.raster import (
     Raster,
     check_mesh,
@@ -230,24 +231,6 @@ def _get_image(images: ImageSource, image_id: int, camera: Camera, kind: str = "
     return img
 
 
-def _bilinear(image: np.ndarray, pixels: np.ndarray) -> np.ndarray:
-    """(N, C) float32 bilinear samples of an (H, W[, C]) image at (N, 2) COLMAP pixel coordinates
-    (border replicated)."""
-    p = np.asarray(pixels, dtype=np.float32).reshape(-1, 2) - 0.5
-    n = len(p)
-    channels = 1 if image.ndim == 2 else image.shape[2]
-    if n == 0:
-        return np.zeros((0, channels), dtype=np.float32)
-    cols = 4096  # cv2.remap needs maps smaller than 32767 x 32767: lay the points out in rows
-    rows = -(-n // cols)
-    grid = np.zeros((rows * cols, 2), dtype=np.float32)
-    grid[:n] = p
-    grid = grid.reshape(rows, cols, 2)
-    out = cv2.remap(image.astype(np.float32, copy=False), grid[..., 0], grid[..., 1], cv2.INTER_LINEAR,
-                    borderMode=cv2.BORDER_REPLICATE)
-    return out.reshape(rows * cols, channels)[:n]
-
-
 def face_adjacency(faces: np.ndarray, num_vertices: int) -> tuple[np.ndarray, np.ndarray]:
     """Edge adjacency of faces: faces sharing an (undirected) edge are neighbours.
 
@@ -385,7 +368,7 @@ def _view_candidates(vertices, faces, geometry, camera: Camera, pose: Rigid3, im
     area = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
     quality = np.where(mask, area * cos, 0.0)
     idx = np.flatnonzero(mask)
-    colour = _bilinear(image, spx[idx].reshape(-1, 2)).reshape(len(idx), 4, -1).mean(axis=1)
+    colour = sample_bilinear(image, spx[idx].reshape(-1, 2)).reshape(len(idx), 4, -1).mean(axis=1)
     return idx, quality[idx], colour, raster
 
 
@@ -569,7 +552,7 @@ def _level_seams(atlas: np.ndarray, textured: TexturedMesh, seam_lambda: float) 
         p = p + 0.1 * (cen[:, None, :] - p)
         lo = np.stack([charts.atlas_x, charts.atlas_y], axis=1)[chart][:, None, :] + 0.5
         hi = lo + np.stack([charts.width, charts.height], axis=1)[chart][:, None, :] - 1.0
-        return _bilinear(np.nan_to_num(values), np.clip(p, lo, hi).reshape(-1, 2)).astype(np.float64)
+        return sample_bilinear(np.nan_to_num(values), np.clip(p, lo, hi).reshape(-1, 2))
 
     f_a = sample(wa, cen_a, textured.face_charts[fa])
     f_b = sample(wb, cen_b, textured.face_charts[fb])
@@ -776,7 +759,7 @@ def render_textured(textured: TexturedMesh, camera: Camera, cam_from_world: Rigi
     apx = textured.atlas_pixels()
     b = raster.barycentrics[rows, cols].astype(np.float64)
     uv = np.einsum("nk,nkj->nj", b, apx[corners])
-    samples = _bilinear(atlas, uv)
+    samples = sample_bilinear(atlas, uv)
     shape = (camera.height, camera.width, *atlas.shape[2:])
     image = np.zeros(shape, dtype=atlas.dtype)
     if np.issubdtype(atlas.dtype, np.integer):
@@ -789,6 +772,7 @@ def render_textured(textured: TexturedMesh, camera: Camera, cam_from_world: Rigi
 
 
 def _encode_png(image: np.ndarray) -> bytes:
+    """The PNG bytes of an atlas, for embedding in a .glb (files go through :func:`photogram.io.images.write_png`)."""
     ok, buf = cv2.imencode(".png", image)
     if not ok:
         raise ValueError("could not encode the atlas as PNG")
@@ -805,10 +789,11 @@ def write_textured_obj(path: str | os.PathLike, textured: TexturedMesh) -> tuple
         the three paths (obj, mtl, png).
     """
     from photogram.io.atomic import atomic_write_bytes
+    from photogram.io.images import write_png
 
     obj = Path(path)
     mtl, png = obj.with_suffix(".mtl"), obj.with_suffix(".png")
-    atomic_write_bytes(png, _encode_png(textured.atlas))
+    write_png(png, textured.atlas)
     atomic_write_bytes(mtl, (f"# photogram texture material\nnewmtl photogram_texture\nKa 1 1 1\nKd 1 1 1\n"
                              f"Ks 0 0 0\nd 1\nillum 1\nmap_Kd {png.name}\n").encode("ascii"))
     text = io.StringIO()
@@ -905,6 +890,7 @@ def write_float_texture(path: str | os.PathLike, atlas: np.ndarray, vmin: float 
         {"npy", "tif", "png", "json"}: the paths written.
     """
     from photogram.io.atomic import atomic_write_bytes, atomic_write_json
+    from photogram.io.images import write_image, write_png
 
     a = np.asarray(atlas, dtype=np.float32)
     if a.ndim != 2:
@@ -916,10 +902,7 @@ def write_float_texture(path: str | os.PathLike, atlas: np.ndarray, vmin: float 
     buf = io.BytesIO()
     np.save(buf, a)
     atomic_write_bytes(paths["npy"], buf.getvalue())
-    ok, tif = cv2.imencode(".tif", a)
-    if not ok:
-        raise ValueError("could not encode the float atlas as TIFF")
-    atomic_write_bytes(paths["tif"], tif.tobytes())
+    write_image(paths["tif"], a)
     finite = np.isfinite(a)
     if vmin is None:
         vmin = float(np.min(a[finite])) if finite.any() else 0.0
@@ -929,7 +912,7 @@ def write_float_texture(path: str | os.PathLike, atlas: np.ndarray, vmin: float 
     scaled = np.clip((np.nan_to_num(a, nan=lo) - lo) / max(hi - lo, 1e-12), 0.0, 1.0)
     preview = cv2.applyColorMap(np.rint(255 * scaled).astype(np.uint8), colormap)
     preview[~finite] = 0
-    atomic_write_bytes(paths["png"], _encode_png(preview))
+    write_png(paths["png"], preview)
     atomic_write_json(paths["json"], {"min": lo, "max": hi, "colormap": int(colormap), "shape": list(a.shape),
                                       "no_data": "NaN", "preview": paths["png"].name})
     return paths

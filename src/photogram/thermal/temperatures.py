@@ -18,6 +18,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from photogram.camera.pixels import sample_bilinear
 from photogram.scene.reconstruction import Reconstruction
 from photogram.thermal.radiometric import RadiometricCalibration, RadiometricImage, read_radiometric
 
@@ -32,38 +33,6 @@ __all__ = [
 ]
 
 logger = logging.getLogger(__name__)
-
-
-def sample_bilinear(values: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    """Bilinear interpolation of an image at sub-pixel positions.
-
-    Pixel convention of COLMAP / photogram: the centre of pixel (column c, row r) is at
-    (c + 0.5, r + 0.5), so a position exactly on a pixel centre returns that pixel's value. Positions
-    outside the image centres are clamped to the border pixels (a keypoint lies inside its image);
-    NaN neighbours give NaN.
-
-    Args:
-        values: (H, W) image values (any real dtype; computed in float64).
-        xy: (M, 2) positions (x right, y down) in pixels.
-    Returns:
-        (M,) float64 interpolated values.
-    """
-    img = np.asarray(values, dtype=np.float64)
-    pts = np.asarray(xy, dtype=np.float64)
-    if img.ndim != 2:
-        raise ValueError(f"values must be (H, W), got {img.shape}")
-    if pts.ndim != 2 or pts.shape[1] != 2:
-        raise ValueError(f"xy must be (M, 2), got {pts.shape}")
-    h, w = img.shape
-    x = np.clip(pts[:, 0] - 0.5, 0.0, w - 1.0)
-    y = np.clip(pts[:, 1] - 0.5, 0.0, h - 1.0)
-    x0 = np.minimum(np.floor(x).astype(np.int64), max(w - 2, 0))
-    y0 = np.minimum(np.floor(y).astype(np.int64), max(h - 2, 0))
-    x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
-    fx, fy = x - x0, y - y0
-    top = img[y0, x0] * (1.0 - fx) + img[y0, x1] * fx
-    bottom = img[y1, x0] * (1.0 - fx) + img[y1, x1] * fx
-    return top * (1.0 - fy) + bottom * fy
 
 
 def robust_point_statistics(samples: np.ndarray, obs_point: np.ndarray, num_points: int) -> dict[str, np.ndarray]:
