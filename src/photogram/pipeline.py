@@ -1131,17 +1131,67 @@ def run_thermal(workspace: Workspace, config: PipelineConfig | None = None, *, i
                               dict(skipped), time.perf_counter() - start, document)
 
 
+def _radiometric_source(workspace: Workspace, config: PipelineConfig, images: str | Path | None = None):
+    """Where the dense products of a thermal workspace take their values from
+    (:class:`photogram.thermal.views.RadiometricSource`): the original files, ``config.thermal.linear``'s
+    conversion, and the thermal stage's per-image offsets when ``config.dense.options.thermal_offsets``
+    (a warning, and the values as measured, when the thermal report has none). None when the workspace
+    is not thermal."""
+    if not config.thermal_enabled:
+        return None
+    from photogram.thermal.radiometric import RadiometricCalibration
+    from photogram.thermal.views import RadiometricSource, read_image_offsets
+
+    image_dir = Path(images) if images is not None else _recorded_image_dir(workspace)
+    linear = config.thermal.linear
+    offsets = None
+    if config.dense.options.thermal_offsets:
+        try:
+            offsets = read_image_offsets(workspace.reports_dir / "thermal.json", config.dense.model)
+        except (OSError, ValueError) as err:
+            logger.warning("thermal offsets asked for but not available, the dense products keep the measured "
+                           "values: %s", err)
+    return RadiometricSource(image_dir, RadiometricCalibration.linear(*linear) if linear else None, offsets)
+
+
+def _temperature_hook(workspace: Workspace, model_index: int, source):
+    """The dense stage's ``temperature`` hook for a thermal workspace: image name -> its values in the
+    undistorted camera of ``dense/<k>/sparse`` (:meth:`RadiometricSource.values`), None when unreadable."""
+    from photogram.io.colmap_model import read_model
+
+    models: dict[str, Reconstruction] = {}
+
+    def values(name: str):
+        if not models:
+            models["original"] = read_model(workspace.sparse_dir(model_index, create=False))
+            models["undistorted"] = read_model(workspace.root / "dense" / str(model_index) / "sparse")
+        original, undistorted = models["original"], models["undistorted"]
+        iid = next((i for i, im in original.images.items() if im.name == name), None)
+        if iid is None or iid not in undistorted.images:
+            return None
+        try:
+            return source.values(name, original.cameras[original.images[iid].camera_id],
+                                 undistorted.cameras[undistorted.images[iid].camera_id])[0]
+        except (OSError, ValueError) as err:  # ImageReadError and FlirFormatError are OSError / ValueError
+            logger.warning("dense: no temperatures from %s: %s", name, err)
+            return None
+    return values
+
+
 def run_dense(workspace: Workspace, config: PipelineConfig | None = None, *,
               images: str | Path | None = None) -> DenseStageReport:
     """The dense stage: depth maps and fused points of model ``config.dense.model``
     (:func:`photogram.dense.pipeline.densify_workspace` with ``config.dense.options``, without the mesh:
-    that is :func:`run_mesh`; ``reports/dense.json``)."""
+    that is :func:`run_mesh`; ``reports/dense.json``). In a thermal workspace the fused points carry the
+    values of the original radiometric files (:func:`_radiometric_source`)."""
     from photogram.dense.pipeline import densify_workspace
 
     config = config if config is not None else PipelineConfig()
     start = time.perf_counter()
     options = replace(config.dense.options, make_mesh=False)
-    dense = densify_workspace(workspace.root, options, config.dense.model, images)
+    source = _radiometric_source(workspace, config, images)
+    hook = _temperature_hook(workspace, config.dense.model, source) if source is not None else None
+    dense = densify_workspace(workspace.root, options, config.dense.model, images, temperature=hook)
     computed = sum(v == "computed" for v in dense.depth_maps.values())
     return DenseStageReport("dense", computed, len(dense.depth_maps) - computed, dict(dense.skipped),
                             time.perf_counter() - start, dense)
@@ -1155,12 +1205,15 @@ class MeshStageReport(StageReport):
     mesh: object | None = None
 
 
-def run_mesh(workspace: Workspace, config: PipelineConfig | None = None) -> MeshStageReport:
+def run_mesh(workspace: Workspace, config: PipelineConfig | None = None, *,
+             images: str | Path | None = None) -> MeshStageReport:
     """The mesh stage: a surface of the fused points of model ``config.dense.model``
     (:func:`photogram.dense.pipeline.mesh_workspace` with ``config.dense.options.mesh``: ``meshed.ply``,
     ``meshed.obj``, ``reports/mesh.json``), skipped when it already ran on the same points with the same
     options; then, with ``config.dense.options.texture``, its texture (``textured.obj/.mtl/.png``,
-    ``textured.glb``; ``config.dense.options.texture_options``, images at ``dense.options.max_image_size``).
+    ``textured.glb``; ``config.dense.options.texture_options``, images at ``dense.options.max_image_size``),
+    and in a thermal workspace its float texture of the measured values (``textured_thermal.*``; the
+    original files from ``images`` or the recorded folder, offsets per ``dense.options.thermal_offsets``).
     Too few oriented points to mesh is a warning (the fused points stay), not an error; so is a failed
     texturing (the mesh stays)."""
     from photogram.dense.pipeline import mesh_workspace
@@ -1169,8 +1222,10 @@ def run_mesh(workspace: Workspace, config: PipelineConfig | None = None) -> Mesh
     dense = config.dense.options
     start = time.perf_counter()
     try:
+        thermal = _radiometric_source(workspace, config, images) if dense.texture else None
         mesh = mesh_workspace(workspace.root, dense.mesh, config.dense.model, texture=dense.texture,
-                              texture_options=dense.texture_options, max_image_size=dense.max_image_size)
+                              texture_options=dense.texture_options, max_image_size=dense.max_image_size,
+                              thermal=thermal)
     except ValueError as err:
         logger.warning("mesh: no mesh of dense/%d: %s", config.dense.model, err)
         return MeshStageReport("mesh", 0, 0, {f"dense/{config.dense.model}": str(err)}, time.perf_counter() - start)
@@ -1282,7 +1337,7 @@ def reconstruct(images: str | Path, workspace: Workspace, config: PipelineConfig
         dense = run_dense(workspace, config, images=images)
         result.dense, seconds["dense"] = dense.dense, dense.seconds
         if config.dense.options.make_mesh and dense.dense.num_points:
-            mesh = run_mesh(workspace, config)
+            mesh = run_mesh(workspace, config, images=images)
             result.mesh, seconds["mesh"] = mesh.mesh, mesh.seconds
     if config.radiance.enabled and models:  # a radiance field of the largest model
         result.radiance = run_radiance(workspace, config, images=images)

@@ -39,7 +39,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import cv2
 import numpy as np
@@ -56,6 +56,9 @@ from photogram.geometry.rigid import Rigid3
 from photogram.io.workspace import atomic_write_bytes, atomic_write_json, config_hash
 from photogram.progress import progress
 from photogram.scene.reconstruction import Reconstruction
+
+if TYPE_CHECKING:
+    from photogram.thermal.views import RadiometricSource
 
 __all__ = ["DENSE_METHODS", "DenseConfig", "DenseReport", "MeshReport", "check_depth_files", "dense_reconstruct",
            "densify_workspace", "depth_map_cameras", "mesh_workspace", "texture_workspace_mesh"]
@@ -82,6 +85,9 @@ class DenseConfig:
             and ``textured.glb``), from the undistorted images at the depth maps' size
             (``max_image_size``). :func:`dense_reconstruct`'s own mesh is not textured.
         texture_options: the texturing's options (:class:`photogram.dense.texture.TextureOptions`).
+        thermal_offsets: thermal workspaces: subtract the thermal stage's per-image drift offsets
+            (``reports/thermal.json``) from the values of the fused points and the float texture;
+            False (default): the values as measured in the files.
         num_workers: depth-map processes (0: one per core; 1: in this process).
     """
 
@@ -96,6 +102,7 @@ class DenseConfig:
     make_mesh: bool = True
     texture: bool = True
     texture_options: TextureOptions = field(default_factory=TextureOptions)
+    thermal_offsets: bool = False
     num_workers: int = 0
 
     def __post_init__(self) -> None:
@@ -497,7 +504,9 @@ class MeshReport:
 
     ``texture`` is None when texturing is off; else the texturing's figures (``charts``, ``atlas_size``
     [width, height], ``faces_textured``, ``faces_untextured``, ``views``, ``seconds``, ``reused``, and
-    ``missing_images`` when some were not found), or ``{"error": why}`` when it failed (the mesh stays).
+    ``missing_images`` when some were not found; for thermal workspaces ``thermal``: ``unit``,
+    ``offsets_applied``, ``texels``, ``min``, ``max``, ``median`` of the float texture), or
+    ``{"error": why}`` when it failed (the mesh stays).
     """
 
     method: str | None = None
@@ -524,6 +533,12 @@ class MeshReport:
                         f"{width}x{height}, {tex.get('faces_textured', 0)} faces textured, "
                         f"{tex.get('faces_untextured', 0)} untextured"
                         + (" (reused)" if tex.get("reused") else f", {tex.get('seconds', 0.0):.1f} s"))
+            thermal = tex.get("thermal")
+            if thermal:
+                rows.append(f"  thermal texture: {thermal.get('texels', 0)} texels in {thermal.get('unit', '?')}, "
+                            f"{thermal.get('min') or 0:.5g}..{thermal.get('max') or 0:.5g}, "
+                            + ("per-image offsets applied" if thermal.get("offsets_applied")
+                               else "as measured (no per-image offsets)"))
             if tex.get("missing_images"):
                 rows.append(f"  texture: {len(tex['missing_images'])} images not found, e.g. "
                             f"{tex['missing_images'][0]}")
@@ -531,12 +546,55 @@ class MeshReport:
 
 
 TEXTURE_FILES = ("textured.obj", "textured.mtl", "textured.png", "textured.glb")
-_TEXTURE_KEYS = {name: name.replace(".", "_") for name in TEXTURE_FILES}  # report.files keys
+#: the float texture of thermal workspaces (:func:`photogram.dense.texture.write_float_texture`)
+THERMAL_TEXTURE_FILES = ("textured_thermal.npy", "textured_thermal.tif", "textured_thermal_preview.png",
+                         "textured_thermal.json")
+_TEXTURE_KEYS = {name: name.replace(".", "_") for name in TEXTURE_FILES + THERMAL_TEXTURE_FILES}  # report.files keys
+
+
+def _thermal_texture(out: Path, textured, cameras: dict[int, Camera], names: dict[int, str],
+                     thermal: RadiometricSource, thermal_cameras: dict[int, Camera]) -> tuple[dict, dict[str, str]]:
+    """The float atlas of a textured mesh from the original radiometric files
+    (:func:`photogram.dense.texture.float_atlas` of :meth:`RadiometricSource.values`), written as
+    ``textured_thermal.npy/.tif/_preview.png/.json``; returns (its figures, {file key: path})."""
+    from photogram.dense.texture import float_atlas, write_float_texture
+
+    units: set[str] = set()
+
+    def loader(iid: int):
+        def load():
+            values, unit = thermal.values(names[iid], thermal_cameras[iid], cameras[iid])
+            units.add(unit)
+            return values
+        return load
+
+    views = [int(i) for i in textured.image_sizes]
+    missing = [names[i] for i in views if i not in thermal_cameras]
+    if missing:
+        raise ValueError(f"thermal texture: no original camera for {', '.join(missing[:5])}")
+    atlas = float_atlas(textured, {iid: loader(iid) for iid in views})
+    if len(units) > 1:
+        raise ValueError(f"thermal texture: the images' values have different units ({', '.join(sorted(units))})")
+    unit = units.pop() if units else thermal.unit
+    paths = write_float_texture(out / "textured_thermal", atlas)
+    finite = atlas[np.isfinite(atlas)]
+    document = json.loads(paths["json"].read_text())
+    document.update({"unit": unit, "offsets_applied": thermal.offsets_applied, "source": thermal.describe(),
+                     "what": "values of the original radiometric files, bilinear at the texels' source pixels"
+                             + (", minus each image's drift offset (reports/thermal.json)" if thermal.offsets_applied
+                                else ", as measured (no per-image offsets)")})
+    atomic_write_json(paths["json"], document)
+    stats = {"unit": unit, "offsets_applied": thermal.offsets_applied, "texels": int(finite.size),
+             "min": float(finite.min()) if finite.size else None, "max": float(finite.max()) if finite.size else None,
+             "median": float(np.median(finite)) if finite.size else None}
+    files = {_TEXTURE_KEYS[p.name]: str(p) for p in paths.values()}
+    return stats, files
 
 
 def texture_workspace_mesh(dense_dir: str | os.PathLike, vertices: np.ndarray, faces: np.ndarray,
                            max_image_size: int = DenseConfig.max_image_size,
-                           options: TextureOptions | None = None) -> tuple[dict[str, Any], dict[str, str]]:
+                           options: TextureOptions | None = None, thermal: RadiometricSource | None = None,
+                           thermal_cameras: dict[int, Camera] | None = None) -> tuple[dict[str, Any], dict[str, str]]:
     """Texture a mesh of ``dense/<k>/`` with its model's registered images and write ``textured.obj``
     (+ ``.mtl``, ``.png`` atlas) and ``textured.glb`` there (:func:`photogram.dense.texture.texture_mesh`).
 
@@ -550,6 +608,10 @@ def texture_workspace_mesh(dense_dir: str | os.PathLike, vertices: np.ndarray, f
         vertices: (V, 3) float world positions; faces: (F, 3) int, counter-clockwise from outside.
         max_image_size: the depth maps' longest side, pixels.
         options: the texturing's options.
+        thermal: for thermal workspaces, where the measured values come from: the same atlas is then
+            filled with them (``textured_thermal.*``, figures under ``thermal`` in the statistics).
+        thermal_cameras: {image id: camera of the ORIGINAL file} (distortion included), needed with
+            ``thermal``.
     Returns:
         (statistics, {file key: path}) — see :class:`MeshReport` for the statistics.
     Raises:
@@ -594,6 +656,12 @@ def texture_workspace_mesh(dense_dir: str | os.PathLike, vertices: np.ndarray, f
     if missing:
         stats["missing_images"] = missing
     files = {"textured_obj": str(obj), "textured_mtl": str(mtl), "textured_png": str(png), "textured_glb": str(glb)}
+    if thermal is not None:
+        names = {iid: rec.images[iid].name for iid in cameras}
+        stats["thermal"], thermal_files = _thermal_texture(out, textured, cameras, names, thermal,
+                                                           dict(thermal_cameras or {}))
+        files.update(thermal_files)
+    stats["seconds"] = time.perf_counter() - start
     return stats, files
 
 
@@ -607,7 +675,8 @@ def _file_stamp(path: Path) -> list[int] | None:
 
 def mesh_workspace(workspace: str | os.PathLike, options: MeshOptions | None = None, model_index: int = 0, *,
                    texture: bool = True, texture_options: TextureOptions | None = None,
-                   max_image_size: int = DenseConfig.max_image_size) -> MeshReport:
+                   max_image_size: int = DenseConfig.max_image_size,
+                   thermal: RadiometricSource | None = None) -> MeshReport:
     """The mesh stage of a workspace: a surface of ``dense/<model_index>/fused.ply``
     (:func:`photogram.dense.mesh.mesh_from_ply`) written as ``meshed.ply`` and ``meshed.obj`` beside it,
     with ``reports/mesh.json`` and the picture ``reports/dense_mesh.png``. Skipped when it already ran
@@ -618,6 +687,10 @@ def mesh_workspace(workspace: str | os.PathLike, options: MeshOptions | None = N
     the figures under ``texture`` in the report; skipped when done with the same options on the same
     mesh, model and images. A texturing failure is a warning naming the problem; the mesh and its
     report stay, with ``texture: {"error": ...}``.
+
+    With ``thermal`` (thermal workspaces), the texture's atlas is also filled with the measured values
+    of the original radiometric files (``textured_thermal.npy/.tif/_preview.png/.json``, through the
+    cameras of model ``sparse/<model_index>``), with or without the per-image offsets as ``thermal`` says.
 
     Raises:
         FileNotFoundError: no fused points (run the dense stage first).
@@ -651,7 +724,7 @@ def mesh_workspace(workspace: str | os.PathLike, options: MeshOptions | None = N
             pass  # an unreadable report: meshed again
     if report is None:
         ws.mark_started(stage, digest)
-        for name in TEXTURE_FILES:  # a texture of an earlier mesh must not outlive it
+        for name in TEXTURE_FILES + THERMAL_TEXTURE_FILES:  # a texture of an earlier mesh must not outlive it
             (out / name).unlink(missing_ok=True)
         start = time.perf_counter()
         mesh, cloud = mesh_from_ply(fused, options)
@@ -672,7 +745,7 @@ def mesh_workspace(workspace: str | os.PathLike, options: MeshOptions | None = N
         report.texture = None
     else:
         report.texture = _texture_step(ws, out, model_index, mesh, report.texture, texture_options, max_image_size,
-                                       report.files)
+                                       report.files, thermal)
     after = _stored(report)
     if after != before:
         atomic_write_json(report_path, after)
@@ -689,7 +762,8 @@ def _stored(report: MeshReport) -> dict[str, Any]:
 
 
 def _texture_step(ws, out: Path, model_index: int, mesh: Mesh | None, previous: dict | None,
-                  options: TextureOptions, max_image_size: int, files: dict[str, str]) -> dict[str, Any]:
+                  options: TextureOptions, max_image_size: int, files: dict[str, str],
+                  thermal: RadiometricSource | None = None) -> dict[str, Any]:
     """The texturing of :func:`mesh_workspace`: its figures (``files`` gets the textured files), reused
     when done with the same inputs; ``{"error": why}`` with a warning when it fails."""
     stage = f"texture_{model_index}"
@@ -702,12 +776,16 @@ def _texture_step(ws, out: Path, model_index: int, mesh: Mesh | None, previous: 
                           "mesh": _file_stamp(out / "meshed.ply"),
                           "sparse": [[f, _file_stamp(out / "sparse" / f)] for f in sorted(os.listdir(out / "sparse"))]
                           if (out / "sparse").is_dir() else None,
-                          "images": [[n, _file_stamp(image_dir / n)] for n in names]})
+                          "images": [[n, _file_stamp(image_dir / n)] for n in names],
+                          "thermal": thermal.describe() if thermal is not None else None})
+    wanted = TEXTURE_FILES + (THERMAL_TEXTURE_FILES if thermal is not None else ())
     if (ws.is_done(stage, digest) and previous and "error" not in previous
-            and all((out / name).is_file() for name in TEXTURE_FILES)):
-        files.update({key: str(out / name) for name, key in _TEXTURE_KEYS.items()})
+            and all((out / name).is_file() for name in wanted)):
+        files.update({_TEXTURE_KEYS[name]: str(out / name) for name in wanted})
         return previous | {"reused": True}
     ws.mark_started(stage, digest)
+    for name in THERMAL_TEXTURE_FILES:  # no thermal texture of other values or of another mesh
+        (out / name).unlink(missing_ok=True)
     try:
         if mesh is None:
             from photogram.io.ply import read_ply
@@ -716,11 +794,18 @@ def _texture_step(ws, out: Path, model_index: int, mesh: Mesh | None, previous: 
             vertices, faces = ply["points"], ply["faces"]
         else:
             vertices, faces = mesh.vertices, mesh.faces
-        stats, written = texture_workspace_mesh(out, vertices, faces, max_image_size, options)
+        thermal_cameras = None
+        if thermal is not None:
+            from photogram.io.colmap_model import read_model
+
+            original = read_model(ws.sparse_dir(model_index, create=False))
+            thermal_cameras = {iid: original.cameras[im.camera_id] for iid, im in original.images.items()}
+        stats, written = texture_workspace_mesh(out, vertices, faces, max_image_size, options, thermal,
+                                                thermal_cameras)
     except Exception as err:  # an optional product: the mesh is written and stays
         why = f"{type(err).__name__}: {err}"
         logger.warning("texture: no textured mesh of %s (the mesh is kept): %s", out, why)
-        for name in TEXTURE_FILES:
+        for name in TEXTURE_FILES + THERMAL_TEXTURE_FILES:
             (out / name).unlink(missing_ok=True)
         return {"error": why}
     files.update(written)
