@@ -4,9 +4,12 @@
   (our own poses) or of a nerfstudio/Blender ``transforms.json``; writes a checkpoint (resumable: run
   the same command again with a larger ``--time-budget``) and, for a workspace, the report data
   ``reports/radiance.json`` and renders ``reports/radiance_*.png``.
-* ``photogram radiance render CHECKPOINT --transforms JSON --frames NAMES -o DIR``: one PNG per frame
-  (same file names), depth maps, PSNR/SSIM where the frame's image exists; ``--orbit N`` renders an
-  orbit (PNG frames and a GIF or MP4).
+* ``photogram radiance render CHECKPOINT --transforms JSON|--workspace WS [--frames NAMES] -o DIR``:
+  one PNG per frame (same file names) and depth maps, for any pose: a frame whose image file does not
+  exist (a camera path) is rendered too, at the size of the file's ``w``/``h`` or of the other frames'
+  images, scaled by ``--max-size`` as an image would be. Frames whose image exists are scored (PSNR,
+  SSIM; ``DIR/metrics.json`` holds their mean and lists the others as "unscored"); ``--orbit N``
+  renders an orbit (PNG frames and a GIF or MP4).
 
 Needs the optional extra: ``pip install 'photogram[radiance]'``.
 """
@@ -70,15 +73,23 @@ def register(commands) -> None:
     t.set_defaults(func=_cmd_train)
 
     r = sub.add_parser("render", help="render frames or an orbit from a checkpoint",
-                       description="Render frames (PNG, depth maps, PSNR/SSIM against the images) or an orbit "
-                                   "video from a trained checkpoint.")
+                       description="Render frames (PNG, depth maps) or an orbit video from a trained checkpoint. "
+                                   "Any pose renders: frames whose image file exists are scored (PSNR/SSIM, "
+                                   "OUTPUT/metrics.json with the mean over them); frames without one are "
+                                   "rendered only and listed as \"unscored\".")
     r.add_argument("checkpoint", help="a checkpoint written by 'photogram radiance train'")
     src = r.add_mutually_exclusive_group(required=True)
-    src.add_argument("--transforms", default=None, help="cameras of a transforms.json")
+    src.add_argument("--transforms", default=None,
+                     help="cameras of a transforms.json (a camera path: image files optional)")
     src.add_argument("--workspace", default=None, help="cameras of a workspace model (the one trained on)")
-    r.add_argument("--frames", default=None, help="frames to render: r_20,r_21 or r_20..r_24 (default: all)")
+    r.add_argument("--frames", default=None,
+                   help="frames to render: r_20,r_21 or r_20..r_24 (default: every frame of the file, or every "
+                        "registered image, with or without an image file)")
     r.add_argument("-o", "--output", required=True, help="output folder")
-    r.add_argument("--max-size", type=int_range(8), default=None, help="longest side (default: the training size)")
+    r.add_argument("--max-size", type=int_range(8), default=None,
+                   help="longest side, of frames with or without an image (default: the training size)")
+    r.add_argument("--images", default=None,
+                   help="with --workspace: the image folder to score against (default: the one recorded)")
     r.add_argument("--orbit", type=nonnegative_int, default=0, metavar="N",
                    help="also render an N-frame orbit (default 0: none)")
     r.add_argument("--video", choices=("gif", "mp4"), default="gif", help="orbit format (default gif)")
@@ -164,37 +175,52 @@ def _cmd_render(args: argparse.Namespace) -> int:
     background = background_color(state["config"]["render_background"])
     max_size = args.max_size or (state.get("meta") or {}).get("max_size")
     names = parse_names(args.frames)
+    if args.images is not None and args.workspace is None:
+        raise ValueError("--images is for --workspace (a transforms.json names its images)")
     source = args.transforms or args.workspace
-    views = load_views(source, names, max_size)
+    kw = {"image_dir": args.images} if args.workspace else {}
+    views = load_views(source, names, max_size, require_images=False, **kw)  # any pose renders
+    for note in views.notes:
+        print(f"  note: {note}")
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
-    metrics = {}
+    metrics, unscored = {}, []
     bg = background.numpy()
     stats = state.get("extra_stats")
     for v in views.views:
         r = render_view(field, occupancy, v, box, background, state["delta"], stats)
-        write_rgb_png(out / (Path(v.name).stem + ".png"), r.rgb)
+        png = out / (Path(v.name).stem + ".png")
+        write_rgb_png(png, r.rgb)
         if not args.no_depth:
             write_rgb_png(out / f"{Path(v.name).stem}_depth.png", depth_image(r.depth, r.opacity))
             np.save(out / f"{Path(v.name).stem}_depth.npy", r.depth.astype(np.float32))
         if r.extra is not None:
             np.save(out / f"{Path(v.name).stem}_temperature.npy", r.extra[..., 0].astype(np.float32))
+        if not v.has_image:
+            unscored.append(v.name)
+            print(f"  {v.name}: rendered (no image to compare) -> {png}")
+            continue
         ref = v.rgb(bg)
         metrics[v.name] = {"psnr": psnr(r.rgb, ref), "ssim": ssim(r.rgb, ref)}
-        print(f"  {v.name}: PSNR {metrics[v.name]['psnr']:.2f} dB, SSIM {metrics[v.name]['ssim']:.4f}"
-              f" -> {out / (Path(v.name).stem + '.png')}")
+        print(f"  {v.name}: PSNR {metrics[v.name]['psnr']:.2f} dB, SSIM {metrics[v.name]['ssim']:.4f} -> {png}")
+    mean = None  # over the scored frames only
     if metrics:
         mean = {"psnr": float(np.mean([m["psnr"] for m in metrics.values()])),
                 "ssim": float(np.mean([m["ssim"] for m in metrics.values()]))}
-        atomic_write_json(out / "metrics.json", {"mean": mean, "per_view": metrics, "checkpoint": str(args.checkpoint)})
+    atomic_write_json(out / "metrics.json", {"mean": mean, "per_view": metrics, "unscored": unscored,
+                                             "checkpoint": str(args.checkpoint)})
+    also = f" ({len(unscored)} more rendered without an image to compare)" if unscored else ""
+    if metrics:
         print(f"photogram radiance render: {len(metrics)} views, PSNR {mean['psnr']:.2f} dB, SSIM {mean['ssim']:.4f}"
+              f"{also} -> {out}")
+    else:
+        print(f"photogram radiance render: {len(unscored)} views rendered, none scored (no images to compare)"
               f" -> {out}")
     if args.orbit:
         ref_view = views.views[0]
         frames = []
         for i, pose in enumerate(orbit_poses([v.cam_from_world for v in views.views], box.centre, args.orbit)):
-            r = render_view(field, occupancy, View(f"orbit_{i:03d}", ref_view.camera, pose,
-                                                   np.zeros((1, 1, 3), np.float32)),
+            r = render_view(field, occupancy, View(f"orbit_{i:03d}", ref_view.camera, pose),
                             box, background, state["delta"], stats)
             write_rgb_png(out / f"orbit_{i:03d}.png", r.rgb)
             frames.append((np.clip(r.rgb, 0, 1) * 255 + 0.5).astype(np.uint8))

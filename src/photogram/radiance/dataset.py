@@ -5,9 +5,16 @@ by alpha when the image has one, so that any background can be composited later)
 optional per-pixel temperature; and the scene box (from the sparse points of a model, else from the
 cameras). :func:`ray_table` turns views into one table of unit-frame rays for training.
 
+A view may have no image (``View.has_image`` False: ``colour`` is None), a pose to render only: the
+loaders give such views when asked with ``require_images=False`` (rendering a camera path, or frames
+whose image file is absent). Their camera is scaled to the working size exactly as an image's would be
+(:func:`working_camera`). What needs pixels refuses them, naming the view: ``View.rgb`` (scoring) and
+:func:`ray_table` (training); training loads with ``require_images=True`` (the default), which refuses a
+missing image file naming it.
+
 Errors name the file and the problem: a workspace without a model, images whose size is not their
 camera's (or, in a ``transforms.json`` without ``w``/``h``, images of mixed sizes), a frame without a
-focal length, a missing image or temperature file.
+focal length, a missing image (where images are required) or temperature file.
 """
 
 from __future__ import annotations
@@ -37,29 +44,41 @@ from photogram.radiance.rays import (
 torch = require_torch()
 
 __all__ = ["View", "ViewSet", "load_transforms_views", "load_views", "load_workspace_views", "parse_names",
-           "ray_table"]
+           "ray_table", "working_camera"]
 
 
 @dataclass
 class View:
-    """One posed image at the working size.
+    """One posed image (or a pose without an image, to render only) at the working size.
 
     Attributes:
         name: image file name; camera: its camera (rescaled to the working size); cam_from_world: pose.
-        colour: (H, W, 3) float32 RGB, premultiplied by ``alpha`` when there is one.
-        alpha: (H, W) float32 or None (opaque).
+        colour: (H, W, 3) float32 RGB, premultiplied by ``alpha`` when there is one; None for a view
+            without an image (H, W are then the camera's).
+        alpha: (H, W) float32 or None (opaque, or no image).
         temperature: (H, W) float32 per-pixel temperature (in ``ViewSet.temperature_unit``) or None.
     """
 
     name: str
     camera: Camera
     cam_from_world: Rigid3
-    colour: np.ndarray
+    colour: np.ndarray | None = None
     alpha: np.ndarray | None = None
     temperature: np.ndarray | None = None
 
+    @property
+    def has_image(self) -> bool:
+        """Whether the view has pixels (to train on or to score a render against)."""
+        return self.colour is not None
+
     def rgb(self, background) -> np.ndarray:
-        """(H, W, 3) the image over a constant background colour (or grey level)."""
+        """(H, W, 3) the image over a constant background colour (or grey level).
+
+        Raises:
+            ValueError: the view has no image (a pose to render only), naming it.
+        """
+        if self.colour is None:
+            raise ValueError(f"view {self.name}: no image (a pose to render only), nothing to compare a render with")
         if self.alpha is None:
             return self.colour
         bg = np.broadcast_to(np.asarray(background, dtype=np.float32), (3,))
@@ -79,6 +98,10 @@ class ViewSet:
 
     def names(self) -> list[str]:
         return [v.name for v in self.views]
+
+    def names_without_image(self) -> list[str]:
+        """The views that have no image (poses to render only), in order."""
+        return [v.name for v in self.views if not v.has_image]
 
     def subset(self, names: list[str]) -> ViewSet:
         """The views named (in that order). Raises KeyError naming the missing ones."""
@@ -111,6 +134,16 @@ def parse_names(spec: str | list[str] | None) -> list[str] | None:
     return out
 
 
+def working_camera(camera: Camera, max_size: int | None) -> Camera:
+    """The camera at the working size: rescaled by ``max_size / max(W, H)`` when its longest side is
+    larger than ``max_size`` pixels (None or 0: as it is). The same rounding as the images'
+    (:func:`~photogram.io.images.downscale_for_features`), so a view without an image gets the size its
+    image would have had."""
+    if max_size and max(camera.width, camera.height) > max_size:
+        return camera.rescaled(max_size / max(camera.width, camera.height))
+    return camera
+
+
 def _load_image(path: Path, camera: Camera, max_size: int | None) -> tuple[Camera, np.ndarray, np.ndarray | None]:
     image = read_image(path)
     h, w = image.shape[:2]
@@ -123,7 +156,7 @@ def _load_image(path: Path, camera: Camera, max_size: int | None) -> tuple[Camer
         colour, _scale_xy = downscale_for_features(colour, max_size)
         if alpha is not None:
             alpha, _ = downscale_for_features(alpha, max_size)
-        camera = camera.rescaled(max_size / max(w, h))
+        camera = working_camera(camera, max_size)
         if (colour.shape[1], colour.shape[0]) != (camera.width, camera.height):  # pragma: no cover - defensive
             raise ValueError(f"{path}: resized image {colour.shape[1]}x{colour.shape[0]} does not match the camera")
     return camera, np.ascontiguousarray(colour, dtype=np.float32), (None if alpha is None else
@@ -163,8 +196,12 @@ def _largest_model(ws) -> int:
 
 def load_workspace_views(workspace: str | os.PathLike, names: list[str] | None = None, max_size: int | None = None,
                          model: int | None = None, image_dir: str | os.PathLike | None = None,
-                         temperature_dir: str | os.PathLike | None = None) -> ViewSet:
+                         temperature_dir: str | os.PathLike | None = None, require_images: bool = True) -> ViewSet:
     """The registered images of a workspace model (default: the one with the most registered images).
+
+    With ``require_images`` False, a registered image whose file is missing (or every image, when no
+    image folder is known: a note says so) becomes a view without an image (its camera at the working
+    size, no temperature), to render only.
 
     Cameras of any model are used as they are (rays undistort through ``Camera.cam_from_img``). The
     world is first rotated into a canonical frame (:func:`~photogram.radiance.rays.canonical_world_from_world`,
@@ -173,7 +210,9 @@ def load_workspace_views(workspace: str | os.PathLike, names: list[str] | None =
     (:func:`~photogram.radiance.rays.bounds_from_points`) within the cameras' common view.
 
     Raises:
-        FileNotFoundError: not a workspace, no model, no image folder known.
+        FileNotFoundError: not a workspace, no model; with ``require_images``: no image folder known, a
+            registered image whose file does not exist.
+        KeyError: a name that is not a registered image.
         ValueError: an image whose size is not its camera's.
     """
     from photogram.io.colmap_model import read_model
@@ -186,11 +225,15 @@ def load_workspace_views(workspace: str | os.PathLike, names: list[str] | None =
     if not folder.is_dir():
         raise FileNotFoundError(f"{root}: no model {k} (no {folder}); run 'photogram reconstruct' first")
     rec = read_model(folder)
+    notes = []
     if image_dir is None:
         record = ws.stage_record("features") or {}
         image_dir = (record.get("info") or {}).get("image_dir")
-        if image_dir is None:
+        if image_dir is None and require_images:
             raise FileNotFoundError(f"{root}: the workspace does not record its image folder; pass --images")
+        if image_dir is None:
+            notes.append(f"{root}: the workspace does not record its image folder (pass --images to score "
+                         "the renders): no view has an image")
     registered = {rec.images[i].name: i for i in rec.registered_image_ids()}
     wanted = sorted(registered) if names is None else names
     missing = [n for n in wanted if n not in registered]
@@ -204,9 +247,15 @@ def load_workspace_views(workspace: str | os.PathLike, names: list[str] | None =
     views = []
     for name in wanted:
         im = rec.images[registered[name]]
-        camera, colour, alpha = _load_image(Path(image_dir) / name, rec.cameras[im.camera_id], max_size)
-        temp = (_load_temperature(Path(temperature_dir), name, (camera.width, camera.height))
-                if temperature_dir else None)
+        image_path = Path(image_dir) / name if image_dir is not None else None
+        if image_path is not None and image_path.is_file():
+            camera, colour, alpha = _load_image(image_path, rec.cameras[im.camera_id], max_size)
+            temp = (_load_temperature(Path(temperature_dir), name, (camera.width, camera.height))
+                    if temperature_dir else None)
+        elif require_images:
+            raise FileNotFoundError(f"{folder}: image {image_path} of registered image {name} does not exist")
+        else:  # a pose to render only
+            camera, colour, alpha, temp = working_camera(rec.cameras[im.camera_id], max_size), None, None, None
         views.append(View(name, camera, im.cam_from_world * world_from_canonical, colour, alpha, temp))
     if len(xyz) >= 10:
         box, box_from = bounds_from_points(xyz), f"{len(xyz)} sparse points of model {k}"
@@ -221,20 +270,33 @@ def load_workspace_views(workspace: str | os.PathLike, names: list[str] | None =
         box = bounds_from_cameras([v.camera for v in views], [v.cam_from_world for v in views])
         box_from = "the cameras"
     box_from += " (world rotated: +z up, +x the points' principal horizontal axis)"
-    return ViewSet(views, box, f"{root} model {k}", "as stored" if temperature_dir else None, box_from)
+    return ViewSet(views, box, f"{root} model {k}", "as stored" if temperature_dir else None, box_from, notes)
 
 
 def load_transforms_views(path: str | os.PathLike, names: list[str] | None = None, max_size: int | None = None,
-                          temperature_dir: str | os.PathLike | None = None, box: SceneBox | None = None) -> ViewSet:
+                          temperature_dir: str | os.PathLike | None = None, box: SceneBox | None = None,
+                          require_images: bool = True) -> ViewSet:
     """The frames of a ``transforms.json`` (all, or those named), box from the cameras of all frames.
+
+    With ``require_images`` (training), ``names`` None means the frames whose image exists and a named
+    frame without its image is an error. Without it (rendering a camera path), ``names`` None means every
+    frame, and a frame whose image file does not exist becomes a view without an image: its camera (size
+    from the frame's or the file's ``w``/``h``, else the other frames' images, see
+    :func:`~photogram.radiance.rays.read_transforms`) scaled by ``max_size`` as an image would be, no
+    temperature.
 
     Raises:
         FileNotFoundError / ValueError: see :func:`~photogram.radiance.rays.read_transforms`; images of
-        mixed sizes where the file gives no ``w``/``h``; an image whose size is not its frame's.
+        mixed sizes where the file gives no ``w``/``h``; an image whose size is not its frame's; with
+        ``require_images``, a named frame whose image does not exist.
+        KeyError: a name that is no frame of the file.
     """
     frames = read_transforms(path)
     by_name = {f.name: f for f in frames}
-    wanted = [f.name for f in frames if f.image_path.is_file()] if names is None else names
+    if names is None:
+        wanted = [f.name for f in frames if f.image_path.is_file() or not require_images]
+    else:
+        wanted = names
     missing = [n for n in wanted if n not in by_name]
     if missing:
         raise KeyError(f"{path}: no frame named {', '.join(missing)}")
@@ -245,11 +307,14 @@ def load_transforms_views(path: str | os.PathLike, names: list[str] | None = Non
     views = []
     for name in wanted:
         fr = by_name[name]
-        if not fr.image_path.is_file():
+        if fr.image_path.is_file():
+            camera, colour, alpha = _load_image(fr.image_path, fr.camera, max_size)
+            temp = (_load_temperature(Path(temperature_dir), name, (camera.width, camera.height))
+                    if temperature_dir else None)
+        elif require_images:
             raise FileNotFoundError(f"{path}: image {fr.image_path} of frame {name} does not exist")
-        camera, colour, alpha = _load_image(fr.image_path, fr.camera, max_size)
-        temp = (_load_temperature(Path(temperature_dir), name, (camera.width, camera.height))
-                if temperature_dir else None)
+        else:  # a pose to render only
+            camera, colour, alpha, temp = working_camera(fr.camera, max_size), None, None, None
         views.append(View(name, camera, fr.cam_from_world, colour, alpha, temp))
     if box is None:
         box = bounds_from_cameras([f.camera for f in frames], [f.cam_from_world for f in frames])
@@ -261,13 +326,15 @@ def load_transforms_views(path: str | os.PathLike, names: list[str] | None = Non
 
 def load_views(source: str | os.PathLike, names: list[str] | None = None, max_size: int | None = None,
                model: int | None = None, image_dir: str | os.PathLike | None = None,
-               temperature_dir: str | os.PathLike | None = None) -> ViewSet:
-    """Views of a workspace folder or a ``transforms.json`` file (see the two loaders)."""
+               temperature_dir: str | os.PathLike | None = None, require_images: bool = True) -> ViewSet:
+    """Views of a workspace folder or a ``transforms.json`` file (see the two loaders; ``model`` and
+    ``image_dir`` are for a workspace). ``require_images`` True (training) refuses a missing image;
+    False (rendering) gives views without an image for them."""
     p = Path(source)
     if p.is_dir():
-        return load_workspace_views(p, names, max_size, model, image_dir, temperature_dir)
+        return load_workspace_views(p, names, max_size, model, image_dir, temperature_dir, require_images)
     if p.suffix.lower() == ".json" or p.is_file():
-        return load_transforms_views(p, names, max_size, temperature_dir)
+        return load_transforms_views(p, names, max_size, temperature_dir, require_images=require_images)
     raise FileNotFoundError(f"{p}: neither a workspace folder nor a transforms.json file")
 
 
@@ -282,7 +349,14 @@ def view_rays(view: View, box: SceneBox) -> tuple[torch.Tensor, torch.Tensor, to
 
 def ray_table(views: ViewSet) -> dict[str, torch.Tensor]:
     """All pixels of all views as rays: "origins", "directions" (N, 3), "colour" (N, 3) (premultiplied),
-    "alpha" (N,) (ones without alpha), "temperature" (N,) when every view has one, and "view" (N,) index."""
+    "alpha" (N,) (ones without alpha), "temperature" (N,) when every view has one, and "view" (N,) index.
+
+    Raises:
+        ValueError: a view without an image (training needs pixels), naming it.
+    """
+    without = views.names_without_image()
+    if without:
+        raise ValueError(f"{views.source}: views without an image cannot be trained on: {', '.join(without)}")
     cols = {"origins": [], "directions": [], "colour": [], "alpha": [], "temperature": [], "view": []}
     has_temp = all(v.temperature is not None for v in views.views)
     for i, v in enumerate(views.views):

@@ -113,7 +113,15 @@ def _frame_image_path(root: Path, file_path: str) -> Path:
 
 
 def _camera_of(where: str, entry: dict, defaults: dict, image_path: Path) -> Camera:
-    """The camera of one frame from its own keys, falling back on the file's top-level keys."""
+    """The camera of one frame from its own keys, falling back on the file's top-level keys.
+
+    The image size is the frame's or the file's ``w``/``h``, else the frame's image header, else (a
+    frame without its image) ``defaults["_size"]``, the size of the file's first existing image.
+
+    Raises:
+        FileNotFoundError: no ``w``/``h`` and no image to take the size from, naming the frame.
+        ValueError: no focal length.
+    """
     def get(key):
         return entry.get(key, defaults.get(key))
 
@@ -126,7 +134,9 @@ def _camera_of(where: str, entry: dict, defaults: dict, image_path: Path) -> Cam
         elif defaults.get("_size") is not None:  # a frame without its image: the size of the others
             w, h = defaults["_size"]
         else:
-            raise FileNotFoundError(f"{where}: image {image_path} does not exist (and the file gives no w, h)")
+            raise FileNotFoundError(f"{where} ({image_path.name}): no image size: the file gives no w, h and "
+                                    f"the image {image_path} does not exist, nor does any other frame's image; "
+                                    "give w and h in the file (or per frame)")
     w, h = int(w), int(h)
     fl_x, fl_y = get("fl_x"), get("fl_y")
     angle_x, angle_y = get("camera_angle_x"), get("camera_angle_y")
@@ -151,10 +161,13 @@ def read_transforms(path: str | os.PathLike) -> list[TransformsFrame]:
 
     Intrinsics come from ``fl_x``/``fl_y``/``cx``/``cy``/``w``/``h`` (nerfstudio) or ``camera_angle_x``
     (Blender: f = W / (2 tan(angle_x / 2))), per frame or for the file; the image size from the image
-    header when ``w``/``h`` are absent. Poses go through :func:`cam_from_world_from_opengl`.
+    header when ``w``/``h`` are absent, and for a frame whose image does not exist (a pose to render
+    only), the size of the file's first existing image. Image files need not exist: a camera path
+    with ``w``/``h`` and no images at all is read. Poses go through :func:`cam_from_world_from_opengl`.
 
     Raises:
-        FileNotFoundError: no such file (or an image whose size is needed is missing).
+        FileNotFoundError: no such file, or a frame whose size is known from nothing (no ``w``/``h``,
+            no image of its own or of another frame), naming the frame.
         ValueError: not JSON, no ``frames``, a frame without ``transform_matrix``, or no focal length
             (neither ``camera_angle_x`` nor ``fl_x``), each naming the file.
     """
