@@ -118,3 +118,17 @@ def test_no_texture_flag_and_config_keys() -> None:
     with pytest.raises(ConfigError, match="did you mean"):
         PipelineConfig().override({"dense.options.texture_option.margin": 3})
     assert DenseConfig().texture is True
+
+
+def test_mesh_stage_decimates_to_the_face_budget_before_texturing(texture_workspace) -> None:
+    config = PipelineConfig().override({"dense.options.mesh.method": "sdf", "dense.options.texture": False})
+    with Workspace(texture_workspace) as ws:
+        full = run_mesh(ws, config).mesh
+        budget = full.num_faces // 4
+        small = run_mesh(ws, config.override({"dense.options.mesh.max_faces": budget,
+                                              "dense.options.texture": True})).mesh
+    assert not small.reused and small.num_faces <= budget and small.faces_before_decimation == full.num_faces
+    assert f"decimated from {full.num_faces}" in small.lines()[0]
+    assert small.texture["faces_textured"] + small.texture["faces_untextured"] == small.num_faces
+    stored = json.loads((texture_workspace / "reports" / "mesh.json").read_text())
+    assert stored["faces_before_decimation"] == full.num_faces

@@ -44,6 +44,10 @@ def register(commands) -> None:
     m.add_argument("--depth", type=int_range(1, 16), default=9, help="Poisson octree depth (default 9)")
     m.add_argument("--trim", type=float_range(0, 1, inclusive=(True, False)), default=0.05,
                    help="Poisson: drop this lowest density quantile (default 0.05)")
+    m.add_argument("--faces", type=nonnegative_int, default=None, metavar="N",
+                   help="decimate the mesh to at most N faces (quadric error edge collapses) after dropping "
+                        "small pieces (default {=dense.options.mesh.max_faces}; None or 0: no decimation; else "
+                        "at least 4)")
     m.add_argument("--obj", action="store_true", help="also write the OBJ beside the PLY")
     m.set_defaults(func=_cmd_mesh)
 
@@ -74,7 +78,7 @@ def _cmd_dense(args: argparse.Namespace) -> int:
         dense = run_dense(ws, config, images=args.images).dense
         mesh = None
         if config.dense.options.make_mesh and dense.num_points:
-            mesh = run_mesh(ws, config).mesh
+            mesh = run_mesh(ws, config, images=args.images).mesh
     print_dense_report(dense, f"{args.workspace}/dense/{args.model}", mesh)
     return 0 if dense.num_points else 1
 
@@ -86,14 +90,16 @@ def _cmd_mesh(args: argparse.Namespace) -> int:
 
     source = Path(args.points)
     start = time.perf_counter()
+    budget = {} if args.faces is None else {"max_faces": args.faces}  # else the default of MeshOptions
     mesh, cloud = mesh_from_ply(source, MeshOptions(method=args.method, poisson_depth=args.depth,
-                                                         density_quantile=args.trim))
+                                                    density_quantile=args.trim, **budget))
     out = Path(args.output) if args.output else source.with_name("meshed.ply")
     write_mesh(out, mesh)
     written = [str(out)]
     if args.obj and out.suffix.lower() != ".obj":
         write_mesh(out.with_suffix(".obj"), mesh)
         written.append(str(out.with_suffix(".obj")))
+    decimated = "" if mesh.decimated_from is None else f" (decimated from {mesh.decimated_from})"
     print(f"photogram mesh ({mesh.method}): {len(cloud['points'])} points -> {len(mesh.vertices)} vertices, "
-          f"{len(mesh.faces)} faces in {time.perf_counter() - start:.1f} s: {', '.join(written)}")
+          f"{len(mesh.faces)} faces{decimated} in {time.perf_counter() - start:.1f} s: {', '.join(written)}")
     return 0 if len(mesh.faces) else 1

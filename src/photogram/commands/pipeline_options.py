@@ -257,10 +257,18 @@ def add_dense_options(p: argparse.ArgumentParser) -> None:
                         "{=dense.options.fusion.min_consistent})")
     g.add_argument("--mesh-method", choices=("auto", "poisson", "sdf"), default=None,
                    help="auto (default): screened Poisson when Open3D is installed (photogram[mesh]), else sdf")
+    g.add_argument("--mesh-faces", type=nonnegative_int, default=None, metavar="N",
+                   help="decimate the mesh to at most N faces (quadric error edge collapses) after dropping "
+                        "small pieces, before texturing (default {=dense.options.mesh.max_faces}; None or 0: no "
+                        "decimation; else at least 4)")
     g.add_argument("--no-mesh", action="store_true", default=None, help="stop after the fused points")
     g.add_argument("--no-texture", action="store_true", default=None,
                    help="mesh without texturing it (default: textured.obj/.mtl/.png and textured.glb from the "
                         "images at the depth maps' size; config dense.options.texture)")
+    g.add_argument("--thermal-offsets", action="store_true", default=None,
+                   help="thermal: subtract the thermal stage's per-image drift offsets from the values of the fused "
+                        "points and the float texture (default: the values as measured in the files; config "
+                        "dense.options.thermal_offsets)")
 
 
 def _gps_accuracy(text: str):
@@ -340,10 +348,13 @@ def config_updates(args: argparse.Namespace) -> dict[str, Any]:
     put(given("dense_window"), "dense.options.sweep.window_radius")
     put(given("min_consistent"), "dense.options.fusion.min_consistent")
     put(given("mesh_method"), "dense.options.mesh.method")
+    put(given("mesh_faces"), "dense.options.mesh.max_faces")
     if given("no_mesh"):
         updates["dense.options.make_mesh"] = False
     if given("no_texture"):
         updates["dense.options.texture"] = False
+    if given("thermal_offsets"):
+        updates["dense.options.thermal_offsets"] = True
     if given("no_report"):
         updates["report"] = False
     return updates

@@ -506,7 +506,8 @@ class MeshReport:
     [width, height], ``faces_textured``, ``faces_untextured``, ``views``, ``seconds``, ``reused``, and
     ``missing_images`` when some were not found; for thermal workspaces ``thermal``: ``unit``,
     ``offsets_applied``, ``texels``, ``min``, ``max``, ``median`` of the float texture), or
-    ``{"error": why}`` when it failed (the mesh stays).
+    ``{"error": why}`` when it failed (the mesh stays). ``faces_before_decimation``: the face count
+    before the mesh was decimated to ``MeshOptions.max_faces`` (None: not decimated).
     """
 
     method: str | None = None
@@ -517,13 +518,16 @@ class MeshReport:
     reused: bool = False
     files: dict[str, str] = field(default_factory=dict)
     texture: dict[str, Any] | None = None
+    faces_before_decimation: int | None = None
 
     def to_json(self) -> dict[str, Any]:
         return {"title": "Mesh", **json.loads(json.dumps(dataclasses.asdict(self), default=float))}
 
     def lines(self) -> list[str]:
+        decimated = (f" (decimated from {self.faces_before_decimation})" if self.faces_before_decimation
+                     else "")
         rows = [f"mesh ({self.method}): {self.num_points} fused points -> {self.num_vertices} vertices, "
-                f"{self.num_faces} faces" + (" (reused)" if self.reused else f", {self.seconds:.1f} s")]
+                f"{self.num_faces} faces{decimated}" + (" (reused)" if self.reused else f", {self.seconds:.1f} s")]
         tex = self.texture
         if tex is not None and "error" in tex:
             rows.append(f"texture: none ({tex['error']})")
@@ -728,7 +732,8 @@ def mesh_workspace(workspace: str | os.PathLike, options: MeshOptions | None = N
             (out / name).unlink(missing_ok=True)
         start = time.perf_counter()
         mesh, cloud = mesh_from_ply(fused, options)
-        report = MeshReport(mesh.method, len(cloud["points"]), len(mesh.vertices), len(mesh.faces))
+        report = MeshReport(mesh.method, len(cloud["points"]), len(mesh.vertices), len(mesh.faces),
+                            faces_before_decimation=mesh.decimated_from)
         for ext in ("ply", "obj"):
             write_mesh(out / f"meshed.{ext}", mesh)
             report.files[f"mesh_{ext}"] = str(out / f"meshed.{ext}")
