@@ -73,3 +73,60 @@ def test_fountain_report_in_chromium(fountain_workspace, tmp_path) -> None:
     measured = check_report_in_browser(report, tmp_path / "fountain-viewer.png")
     print(measured)
     assert measured["points"] > 5000 and measured["thumbnail_shown"]
+
+
+def test_textured_mesh_in_chromium(room_workspace, tmp_path) -> None:
+    """A workspace with a textured mesh and a thermal atlas (tests/report/textured.py): the page loads
+    without console errors, both textures decode, the mesh is drawn with the atlas (the red/green
+    checkerboard), the texture menu switches to the thermal atlas, and the untextured mesh is still a layer."""
+    import shutil
+
+    import cv2
+    import numpy as np
+    from tests.report.textured import add_textured_mesh
+
+    ws = tmp_path / "ws"
+    shutil.copytree(room_workspace, ws)
+    add_textured_mesh(ws, thermal=True)
+    report = write_report(ws, tmp_path / "report.html")
+    driver = chromium_driver()
+    try:
+        driver.get(report.resolve().as_uri())
+        state = wait_for_viewer(driver)
+        assert state.get("ready"), f"the viewer did not start: {state}"
+        deadline = time.monotonic() + 30
+        while True:
+            textures = driver.execute_script("return window.photogramViewer.textures")
+            if textures["loaded"] + textures["failed"] >= textures["total"] or time.monotonic() > deadline:
+                break
+            time.sleep(0.2)
+        assert textures == {"total": 2, "loaded": 2, "failed": 0}, textures
+        errors = console_errors(driver)
+        assert not errors, errors
+        options = driver.execute_script(
+            "return Array.from(document.querySelectorAll('#pg-texture option')).map((o) => o.value)")
+        assert options == ["colour", "thermal"]
+        layers = driver.execute_script("return Array.from(document.querySelectorAll('input[data-layer]'))"
+                                       ".map((b) => [b.dataset.layer, b.checked])")
+        assert ["dense: textured mesh", True] in layers and ["dense: meshed", False] in layers
+
+        def colours(name: str) -> tuple[float, float]:
+            """Fractions of the canvas that are the atlas's red and green (BGR screenshot)."""
+            path = tmp_path / name
+            driver.find_element("css selector", "#photogram-viewer canvas").screenshot(str(path))
+            image = cv2.imread(str(path)).astype(int)
+            b, g, r = image[..., 0], image[..., 1], image[..., 2]
+            return float(np.mean((r > 150) & (g < 80) & (b < 80))), float(np.mean((g > 130) & (r < 80) & (b < 80)))
+
+        red, green = colours("textured.png")
+        assert red > 0.01 and green > 0.01, (red, green)
+        driver.execute_script("document.getElementById('pg-texture').value = 'thermal';"
+                              "document.getElementById('pg-texture').dispatchEvent(new Event('change'))")
+        assert driver.execute_script("return window.photogramViewer.texture") == "thermal"
+        legend = driver.execute_script("return document.querySelector('.pg-texture-legend').textContent")
+        assert "20.0 °C" in legend and "35.0 °C" in legend and "per-image drift offsets applied" in legend, legend
+        _, green_t = colours("thermal.png")
+        assert green_t < 0.2 * green, (green_t, green)  # the inferno map has no green
+        assert not console_errors(driver)
+    finally:
+        driver.quit()

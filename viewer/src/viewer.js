@@ -1,6 +1,9 @@
 // photogram's 3D viewer: the point clouds, the mesh and the camera frusta of a reconstruction, drawn
 // with three.js. The scene comes from a JSON block in the page (id "photogram-scene") that
 // photogram/report/viewer.py writes; binary arrays are base64 (little-endian float32 / uint8 / uint32).
+// A "textured_mesh" layer carries texture coordinates (glTF convention: origin at the atlas's top-left)
+// and its textures as image data URLs ("colour", and "thermal" when the thermal atlas exists), switched
+// by the "texture" menu; positions are photogram's world frame like every other layer's.
 // Bundled with esbuild into src/photogram/report/assets/viewer.js (npm run build in viewer/).
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
@@ -83,16 +86,43 @@ function main() {
   const layers = {};
   let pointSize = scene3.point_size || 2.0;
   const pointMaterials = [];
+  // textures of the textured meshes: loaded asynchronously from their data URLs (render on arrival)
+  const textureState = { total: 0, loaded: 0, failed: 0 };
+  const textureLoader = new THREE.TextureLoader();
+  const maxAnisotropy = renderer.capabilities.getMaxAnisotropy();
+  function loadTexture(entry, layerName, key) {
+    textureState.total += 1;
+    const texture = textureLoader.load(entry.image, () => { textureState.loaded += 1; render(); }, undefined,
+      () => {
+        textureState.failed += 1;
+        console.error(`photogram viewer: the ${key} texture of ${layerName} could not be decoded`);
+      });
+    texture.flipY = false; // glTF texture coordinates: v = 0 is the top row of the atlas
+    texture.colorSpace = THREE.SRGBColorSpace;
+    texture.anisotropy = maxAnisotropy;
+    return texture;
+  }
   for (const layer of scene3.layers || []) {
     const positions = decode(layer.positions, Float32Array);
     const geometry = new THREE.BufferGeometry();
     geometry.setAttribute("position", new THREE.BufferAttribute(positions, 3));
-    const rgb = decode(layer.colors, Uint8Array);
-    const colors = new Float32Array(rgb.length);
-    for (let i = 0; i < rgb.length; i++) colors[i] = rgb[i] / 255;
-    geometry.setAttribute("color", new THREE.BufferAttribute(colors, 3));
+    let colors = null;
+    let textures = null;
+    if (layer.kind !== "textured_mesh") {
+      const rgb = decode(layer.colors, Uint8Array);
+      colors = new Float32Array(rgb.length);
+      for (let i = 0; i < rgb.length; i++) colors[i] = rgb[i] / 255;
+      geometry.setAttribute("color", new THREE.BufferAttribute(colors, 3));
+    }
     let object;
-    if (layer.kind === "mesh") {
+    if (layer.kind === "textured_mesh") {
+      geometry.setAttribute("uv", new THREE.BufferAttribute(decode(layer.uvs, Float32Array), 2));
+      geometry.setIndex(new THREE.BufferAttribute(decode(layer.faces, Uint32Array), 1));
+      textures = {};
+      for (const [key, entry] of Object.entries(layer.textures || {})) textures[key] = loadTexture(entry, layer.name, key);
+      object = new THREE.Mesh(geometry, new THREE.MeshBasicMaterial({ map: textures.colour || null,
+        side: THREE.DoubleSide }));
+    } else if (layer.kind === "mesh") {
       geometry.setIndex(new THREE.BufferAttribute(decode(layer.faces, Uint32Array), 1));
       geometry.computeVertexNormals();
       object = new THREE.Mesh(geometry, new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.DoubleSide }));
@@ -107,7 +137,7 @@ function main() {
     for (const [name, field] of Object.entries(layer.scalars || {})) {
       scalars[name] = { ...field, values: decode(field.values, Float32Array) };
     }
-    layers[layer.name] = { object, geometry, rgb: colors, scalars, layer };
+    layers[layer.name] = { object, geometry, rgb: colors, scalars, layer, textures };
     if (positions.length && !scene3.bounds) {
       const q = (axis, p) => quantile(positions.filter((_, i) => i % 3 === axis), p);
       bounds.expandByPoint(new THREE.Vector3(q(0, 0.02), q(1, 0.02), q(2, 0.02)));
@@ -175,7 +205,9 @@ function main() {
     const box = el("input", { type: "checkbox", "data-layer": name });
     box.checked = entry.object.visible;
     box.addEventListener("change", () => { entry.object.visible = box.checked; render(); });
-    label.append(box, ` ${name} (${entry.layer.count ?? entry.geometry.attributes.position.count})`);
+    const count = entry.layer.num_faces !== undefined ? `${entry.layer.num_faces} faces`
+      : entry.layer.count ?? entry.geometry.attributes.position.count;
+    label.append(box, ` ${name} (${count})`);
     panel.appendChild(el("br"));
     panel.appendChild(label);
   }
@@ -194,11 +226,24 @@ function main() {
     select.addEventListener("change", () => setColour(select.value));
     panel.append(el("br"), select);
   }
+  // texture menu: the colour atlas or the thermal one (colour-mapped), when a textured mesh has both
+  const textureModes = new Set();
+  Object.values(layers).forEach((e) => Object.keys(e.textures || {}).forEach((k) => textureModes.add(k)));
+  const textureLegend = el("div", { class: "pg-legend pg-texture-legend" });
+  if (textureModes.size > 1) {
+    const select = el("select", { id: "pg-texture" });
+    for (const mode of textureModes) {
+      const unit = Object.values(layers).map((e) => e.layer.textures?.[mode]?.unit).find(Boolean);
+      select.appendChild(el("option", { value: mode }, `texture: ${mode}${unit ? ` (${unit})` : ""}`));
+    }
+    select.addEventListener("change", () => setTexture(select.value));
+    panel.append(el("br"), select);
+  }
   const slider = el("input", { type: "range", min: "1", max: "8", step: "0.5", value: String(pointSize) });
   slider.addEventListener("input", () => { pointSize = Number(slider.value); pointMaterials.forEach((m) => { m.size = pointSize; }); render(); });
   const sizeLabel = el("label", {}, "point size ");
   sizeLabel.appendChild(slider);
-  panel.append(el("br"), sizeLabel, legend);
+  panel.append(el("br"), sizeLabel, legend, textureLegend);
   root.appendChild(panel);
   const info = el("div", { class: "pg-info" });
   info.style.display = "none";
@@ -208,6 +253,7 @@ function main() {
     legend.textContent = "";
     for (const entry of Object.values(layers)) {
       const attr = entry.geometry.attributes.color;
+      if (!attr) continue; // a textured mesh: its colours are its texture (setTexture)
       if (mode === "rgb" || !entry.scalars[mode]) {
         attr.array.set(entry.rgb);
       } else {
@@ -224,6 +270,38 @@ function main() {
     }
     render();
   }
+
+  // show texture ``mode`` ("colour" or "thermal") on the textured meshes that have it, with its legend
+  let textureMode = "colour";
+  function setTexture(mode) {
+    textureMode = mode;
+    textureLegend.textContent = "";
+    for (const entry of Object.values(layers)) {
+      if (!entry.textures) continue;
+      const key = entry.textures[mode] ? mode : "colour";
+      entry.object.material.map = entry.textures[key] || null;
+      entry.object.material.needsUpdate = true;
+      const info = (entry.layer.textures || {})[key];
+      if (!info) continue;
+      textureLegend.appendChild(el("div", {}, `${entry.layer.name}: ${key} texture ${info.width}x${info.height}`));
+      if (key === "thermal") {
+        const unit = info.unit || "";
+        const bar = el("div", { class: "pg-colourbar" });
+        bar.appendChild(el("span", {}, `${Number(info.min).toFixed(1)} ${unit}`));
+        const gradient = el("span", { class: "pg-gradient" });
+        if (info.gradient && info.gradient.length > 1) gradient.style.background = `linear-gradient(90deg, ${info.gradient.join(", ")})`;
+        bar.appendChild(gradient);
+        bar.appendChild(el("span", {}, `${Number(info.max).toFixed(1)} ${unit}`));
+        textureLegend.appendChild(bar);
+        const offsets = info.offsets_applied === true ? "per-image drift offsets applied; "
+          : info.offsets_applied === false ? "as measured (no per-image offsets); " : "";
+        textureLegend.appendChild(el("div", { class: "pg-note" }, `${offsets}black: no data`));
+      }
+      if (info.note) textureLegend.appendChild(el("div", { class: "pg-note" }, info.note));
+    }
+    render();
+  }
+  if (textureModes.size) setTexture("colour");
 
   const raycaster = new THREE.Raycaster();
   raycaster.params.Points.threshold = depth * 0.4;
@@ -262,6 +340,9 @@ function main() {
     cameras: cams.length,
     showCamera,
     setColour,
+    setTexture,
+    get texture() { return textureMode; },
+    textures: textureState, // {total, loaded, failed}: the textured meshes' images, loaded asynchronously
     selected: null,
   };
 }

@@ -28,6 +28,7 @@ from photogram.report.viewer import (
     layer_from_ply,
     model_layer,
     scene_json,
+    textured_layer,
     up_direction,
     viewer_script,
 )
@@ -129,6 +130,12 @@ def _viewer_part(data: ReportData, image_dir: Path | None, max_points: int) -> t
             continue
         layer.visible = layer.kind == "mesh" or len(layers) == 1
         layers.append(layer)
+    textured = _textured_layers(data)
+    if textured:  # the textured mesh is shown; the untextured one (same surface) stays a ticked-off layer
+        for layer in layers:
+            if layer.kind == "mesh":
+                layer.visible = False
+        layers.extend(textured)
     info = {row.name: {"features": row.features, "verified pairs": row.verified_pairs,
                        "observations": row.observations, "registration order": row.order,
                        "reprojection error (px)": None if row.reprojection_error_px is None
@@ -136,8 +143,38 @@ def _viewer_part(data: ReportData, image_dir: Path | None, max_points: int) -> t
     cameras = camera_entries(model, image_dir, info=info)
     scene = scene_json(layers, cameras, up_direction(model), f"{data.root.name}: model 0")
     block = ('<div id="photogram-viewer"></div><p class="sub">Drag to rotate, right-drag to pan, wheel to zoom; '
-             "click a camera centre (orange) to see its image.</p>")
-    return block, scene
+             "click a camera centre (orange) to see its image.")
+    for layer in textured:
+        colour = layer.textures["colour"]
+        block += (f" {_e(layer.name)}: {len(layer.faces)} faces with their {colour['source_width']}x"
+                  f"{colour['source_height']} texture atlas")
+        block += f" ({_e(colour['note'])})." if colour["note"] else "."
+        if "thermal" in layer.textures:
+            thermal = layer.textures["thermal"]
+            block += (f" Its thermal texture (the texture menu) spans {thermal['min']:.4g} to {thermal['max']:.4g}"
+                      f" {_e(thermal['unit'])}" + (f" ({_e(thermal['note'])})." if thermal["note"] else "."))
+    return block + "</p>", scene
+
+
+def _textured_layers(data: ReportData) -> list[Layer]:
+    """The textured meshes of ``dense/<k>/textured.glb`` (the mesh stage's), k ascending; an unreadable one
+    is recorded in ``data.problems``."""
+    dense = data.root / "dense"
+    if not dense.is_dir():
+        return []
+    folders = sorted((p for p in dense.iterdir() if p.is_dir() and (p / "textured.glb").is_file()),
+                     key=lambda p: (not p.name.isdigit(), int(p.name) if p.name.isdigit() else 0, p.name))
+    out = []
+    for folder in folders:
+        name = "dense: textured mesh" if folder.name == "0" else f"dense {folder.name}: textured mesh"
+        try:
+            layer = textured_layer(folder, name, data.problems)
+        except (OSError, ValueError) as err:
+            data.problems.append(f"{(folder / 'textured.glb').relative_to(data.root)}: not shown ({err})")
+            continue
+        if layer is not None:
+            out.append(layer)
+    return out
 
 
 def _plots_part(data: ReportData) -> str:
