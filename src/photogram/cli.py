@@ -15,7 +15,8 @@ import traceback
 
 # modules of photogram.commands, each with register(commands), in the order `photogram --help` lists them
 COMMAND_MODULES: tuple[str, ...] = ("demo", "reconstruct", "evaluate", "config", "calibrate", "undistort",
-                                    "homography", "mosaic", "report", "dense", "georegister", "export", "radiance")
+                                    "homography", "mosaic", "report", "dense", "render", "georegister", "export",
+                                    "radiance")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -61,7 +61,7 @@ if TYPE_CHECKING:
     from photogram.thermal.views import RadiometricSource
 
 __all__ = ["DENSE_METHODS", "DenseConfig", "DenseReport", "MeshReport", "check_depth_files", "dense_reconstruct",
-           "densify_workspace", "depth_map_cameras", "mesh_workspace", "texture_workspace_mesh"]
+           "densify_workspace", "depth_map_cameras", "load_view_image", "mesh_workspace", "texture_workspace_mesh"]
 
 logger = logging.getLogger(__name__)
 
@@ -168,7 +168,11 @@ def depth_map_cameras(reconstruction: Reconstruction, max_image_size: int) -> di
     return out
 
 
-def _load_image(path: Path, camera: Camera) -> np.ndarray:
+def load_view_image(path: str | os.PathLike, camera: Camera) -> np.ndarray:
+    """An undistorted image as the dense stage and the texturing use it: (H, W, 3) BGR uint8 at the
+    camera's size (grey expanded to 3 channels; a 16-bit or float image stretched from its minimum to its
+    maximum, for matching only — measured values come from :mod:`photogram.thermal.views`; resized with
+    area averaging when the camera is smaller)."""
     from photogram.io.images import read_image
 
     image = read_image(path)
@@ -242,12 +246,12 @@ def _depth_task(task: dict[str, Any]) -> dict[str, Any]:
     """Compute and write one depth map (runs in a worker process)."""
     start = time.perf_counter()
     ref_cam = Camera("PINHOLE", *task["camera"])
-    ref = _load_image(Path(task["image"]), ref_cam)
+    ref = load_view_image(Path(task["image"]), ref_cam)
     cams, imgs, poses = [], [], []
     for src in task["sources"]:
         cam = Camera("PINHOLE", *src["camera"])
         cams.append(cam)
-        imgs.append(_load_image(Path(src["image"]), cam))
+        imgs.append(load_view_image(Path(src["image"]), cam))
         poses.append(Rigid3(np.reshape(src["pose"][:9], (3, 3)), src["pose"][9:]))
     pose = Rigid3(np.reshape(task["pose"][:9], (3, 3)), task["pose"][9:])
     if task.get("method", "sweep") == "patchmatch":
@@ -377,7 +381,7 @@ def dense_reconstruct(reconstruction: Reconstruction, image_dir: str | os.PathLi
             if iid not in cache:
                 if len(cache) >= 8:
                     cache.pop(next(iter(cache)))
-                cache[iid] = _load_image(Path(image_dir) / images[iid].name, cameras[iid])
+                cache[iid] = load_view_image(Path(image_dir) / images[iid].name, cameras[iid])
             return cache[iid]
         return load
 
@@ -640,7 +644,7 @@ def texture_workspace_mesh(dense_dir: str | os.PathLike, vertices: np.ndarray, f
             missing.append(str(path))
             del cameras[iid]
             continue
-        loaders[iid] = (lambda p=path, c=cameras[iid]: _load_image(p, c))
+        loaders[iid] = (lambda p=path, c=cameras[iid]: load_view_image(p, c))
     if not cameras:
         raise FileNotFoundError(f"none of the {len(missing)} images of the model was found in {image_dir} "
                                 f"(e.g. {missing[0] if missing else 'no registered image'})")

@@ -82,6 +82,7 @@ __all__ = [
     "face_adjacency",
     "float_atlas",
     "glb_bytes",
+    "read_textured_obj",
     "render_textured",
     "select_views",
     "texture_mesh",
@@ -916,3 +917,157 @@ def write_float_texture(path: str | os.PathLike, atlas: np.ndarray, vmin: float 
     atomic_write_json(paths["json"], {"min": lo, "max": hi, "colormap": int(colormap), "shape": list(a.shape),
                                       "no_data": "NaN", "preview": paths["png"].name})
     return paths
+
+
+def _obj_rows(path: Path, lines: list[str], numbers: np.ndarray, prefix: str, columns: tuple[int, ...] | None,
+              dtype: type, what: str) -> np.ndarray:
+    """The values of the OBJ lines that start with ``prefix`` as one (N, K) array: the lines joined,
+    their prefixes dropped, parsed by one :func:`numpy.loadtxt` call. ``columns``: the columns kept
+    (more are allowed, e.g. vertex colours); None (faces, ``/`` read as a separator): every line has
+    the same count, 6 (``a/at``) or 9 (``a/at/an``) values. On failure the first bad line is looked
+    for (the slow path) and named with its line number in the file."""
+    text = "\n".join(lines)[len(prefix):].replace("\n" + prefix, "\n")
+    if columns is None:
+        text = text.replace("/", " ")
+    try:
+        rows = np.loadtxt(io.StringIO(text), dtype=dtype, usecols=columns, comments=None, ndmin=2)
+        if columns is None and rows.shape[1] not in (6, 9):
+            raise ValueError(f"{rows.shape[1]} values per face")
+        return rows
+    except ValueError as err:
+        width = None
+        for k, line in enumerate(lines):
+            try:
+                values = [dtype(t) for t in line[len(prefix):].replace("/", " ").split()]
+            except ValueError:
+                raise ValueError(f"{path}: line {numbers[k]}: {what} has a value that is not "
+                                 f"{'an integer' if dtype is int else 'a number'}: {line.strip()!r}") from None
+            if columns is not None and len(values) <= max(columns):
+                raise ValueError(f"{path}: line {numbers[k]}: {what} needs {max(columns) + 1} values, got "
+                                 f"{len(values)}: {line.strip()!r}") from None
+            width = len(values) if width is None else width
+            if columns is None and (len(values) != width or width not in (6, 9)):
+                raise ValueError(f"{path}: line {numbers[k]}: a face must be a triangle 'f v/vt v/vt v/vt' (or "
+                                 f"v/vt/vn), got {line.strip()!r}") from None
+        raise ValueError(f"{path}: cannot read its {what} lines: {err}") from None
+
+
+def read_textured_obj(path: str | os.PathLike) -> TexturedMesh:
+    """Read a textured Wavefront OBJ (as :func:`write_textured_obj` writes it) into a :class:`TexturedMesh`
+    that :func:`render_textured` (and the writers) can use.
+
+    Reads ``v x y z`` (extra values such as vertex colours are ignored), ``vt u v`` (OBJ convention,
+    v up), triangles ``f a/at b/bt c/ct`` (or ``a/at/an``; normals ignored; 1-based indices), the
+    ``mtllib`` material file and its ``map_Kd`` atlas (read with :func:`photogram.io.images.read_image`,
+    converted to BGR uint8). The big arrays are parsed with one :func:`numpy.loadtxt` per kind of line.
+
+    Not restored (the OBJ does not hold them): the chart table (``charts`` is empty, ``face_charts``
+    and ``uv_chart`` are -1), which view textured each face (``face_views`` is -1 for every face),
+    the wedges' source pixels (``uv_source`` is NaN), ``image_sizes`` ({}) and the statistics but
+    ``faces``, ``atlas_size`` and ``untextured_faces`` (faces whose three texture coordinates
+    coincide: :func:`texture_mesh` maps faces no view saw to the centre of a flat patch).
+    ``uv_vertex`` is the vertex of each wedge's last use (0 for a wedge no face uses).
+
+    Args:
+        path: the ``.obj`` file.
+    Returns:
+        the :class:`TexturedMesh`: vertices (V, 3) float64, faces (F, 3) int32, uvs (T, 2) float64,
+        face_uvs (F, 3) int32, atlas (H, W, 3) uint8 BGR.
+    Raises:
+        FileNotFoundError: the OBJ, its material file or the atlas is missing.
+        ValueError: a malformed file, naming it and the line: a value that is not a number, a face that
+            is not a triangle with texture coordinates, an index out of range, relative (negative)
+            indices, several materials, no ``mtllib`` or no ``map_Kd``.
+    """
+    from photogram.io.images import read_image
+
+    obj = Path(path)
+    try:
+        text = obj.read_text(encoding="utf-8", errors="replace")
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{obj}: no such OBJ file") from None
+    text = text.replace("\t", " ")
+    lines = text.splitlines()
+    if text.startswith(" ") or "\n " in text:
+        lines = [line.lstrip() for line in lines]
+    heads = np.array([line[:3] for line in lines], dtype="<U3")  # one pass; the rest is vectorised
+
+    def select(prefix: str) -> tuple[list[str], np.ndarray]:
+        """The lines that start with ``prefix`` and their (1-based) line numbers."""
+        picked = np.flatnonzero(np.char.startswith(heads, prefix[:3]))
+        if len(prefix) > 3:
+            picked = picked[[lines[i].startswith(prefix) for i in picked]]
+        return [lines[i] for i in picked], picked + 1
+
+    v_lines, v_numbers = select("v ")
+    vt_lines, vt_numbers = select("vt ")
+    f_lines, f_numbers = select("f ")
+    mtllibs, mtl_numbers = select("mtllib ")
+    materials = {line[7:].strip() for line in select("usemtl ")[0]}
+    if len(materials) > 1:
+        raise ValueError(f"{obj}: {len(materials)} materials ({', '.join(sorted(materials)[:4])}); only OBJ files "
+                         "with one textured material are read")
+    if not mtllibs:
+        raise ValueError(f"{obj}: no 'mtllib' line: the OBJ names no material file, so it has no texture atlas")
+    vertices = (_obj_rows(obj, v_lines, v_numbers, "v ", (0, 1, 2), float, "a vertex") if v_lines
+                else np.zeros((0, 3)))
+    uvs = (_obj_rows(obj, vt_lines, vt_numbers, "vt ", (0, 1), float, "a texture coordinate") if vt_lines
+           else np.zeros((0, 2)))
+    if f_lines:
+        joined = "\n".join(f_lines)
+        slashes = joined.count("/")
+        step = 3 if slashes == 6 * len(f_lines) else 2
+        if slashes != 3 * (step - 1) * len(f_lines) or "//" in joined:  # find the first bad face
+            bad = next((k for k, line in enumerate(f_lines) if "//" in line or line.count("/") != 3 * (step - 1)), 0)
+            no_uv = "//" in f_lines[bad] or "/" not in f_lines[bad]
+            why = ("a face without texture coordinates" if no_uv else
+                   "a face must be a triangle 'f v/vt v/vt v/vt' (or v/vt/vn), got")
+            raise ValueError(f"{obj}: line {f_numbers[bad]}: {why}: {f_lines[bad].strip()!r}")
+        table = _obj_rows(obj, f_lines, f_numbers, "f ", None, int, "a face")
+        fv, ft = table[:, 0::step].astype(np.int64), table[:, 1::step].astype(np.int64)
+        for name, idx, count in (("vertex", fv, len(vertices)), ("texture coordinate", ft, len(uvs))):
+            bad = np.flatnonzero(np.any((idx < 1) | (idx > count), axis=1))
+            if len(bad):
+                row = int(bad[0])
+                why = ("relative (negative) indices are not read" if idx[row].min() < 0 else
+                       f"{name} index out of range 1..{count}")
+                raise ValueError(f"{obj}: line {f_numbers[row]}: {why}: {f_lines[row].strip()!r} "
+                                 f"({len(bad)} faces like it)")
+        faces, face_uvs = (fv - 1).astype(np.int32), (ft - 1).astype(np.int32)
+    else:
+        faces, face_uvs = np.zeros((0, 3), np.int32), np.zeros((0, 3), np.int32)
+
+    mtl = obj.parent / mtllibs[0][len("mtllib "):].strip()
+    if not mtl.is_file():
+        raise FileNotFoundError(f"{obj}: line {mtl_numbers[0]}: the material file {mtl} does not exist")
+    maps = [line.split(None, 1) for line in mtl.read_text(encoding="utf-8", errors="replace").splitlines()
+            if line.strip().startswith("map_Kd")]
+    if not maps or len(maps[0]) < 2:
+        raise ValueError(f"{mtl}: no 'map_Kd' line: the material has no texture atlas")
+    name = maps[0][1].strip()
+    if name.startswith("-"):  # map_Kd options (-s 1 1 1 ...): the file name is the last word
+        name = name.split()[-1]
+    png = mtl.parent / name
+    if not png.is_file():
+        raise FileNotFoundError(f"{mtl}: the atlas {png} named by map_Kd does not exist")
+    atlas = read_image(png)
+    if atlas.dtype == np.uint16:
+        atlas = (atlas >> 8).astype(np.uint8)
+    elif atlas.dtype != np.uint8:
+        atlas = np.clip(np.rint(255 * atlas.astype(np.float64)), 0, 255).astype(np.uint8)
+    if atlas.ndim == 2:
+        atlas = cv2.cvtColor(atlas, cv2.COLOR_GRAY2BGR)
+    atlas = np.ascontiguousarray(atlas[:, :, :3])
+
+    uv_vertex = np.zeros(len(uvs), dtype=np.int32)
+    uv_vertex[face_uvs.ravel()] = faces.ravel()
+    corners = uvs[face_uvs] if len(faces) else np.zeros((0, 3, 2))
+    untextured = int(np.sum(np.all(corners == corners[:, :1], axis=(1, 2)))) if len(faces) else 0
+    empty = np.zeros(0, dtype=np.int64)
+    return TexturedMesh(
+        vertices=vertices.astype(np.float64), faces=faces, uvs=uvs.astype(np.float64), face_uvs=face_uvs,
+        uv_vertex=uv_vertex, uv_chart=np.full(len(uvs), -1, dtype=np.int32), uv_source=np.full((len(uvs), 2), np.nan),
+        atlas=atlas, charts=ChartTable(empty, empty, empty, empty, empty, empty, empty),
+        face_charts=np.full(len(faces), -1, dtype=np.int32), face_views=np.full(len(faces), -1, dtype=np.int64),
+        image_sizes={}, stats={"faces": len(faces), "atlas_size": [int(atlas.shape[1]), int(atlas.shape[0])],
+                               "untextured_faces": untextured, "source": str(obj)})
