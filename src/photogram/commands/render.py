@@ -243,17 +243,14 @@ def _flagged_atlas(textured):
 
 
 def _psnr_8bit(image, reference, mask) -> float | None:
-    """PSNR in dB (peak 255) of two (H, W, 3) uint8 images on the (H, W) ``mask`` pixels; None without
-    pixels or when they are equal. (:func:`photogram.radiance.metrics.psnr` needs torch.)"""
+    """PSNR in dB (peak 255) of two (H, W, 3) uint8 images on the (H, W) ``mask`` pixels
+    (:func:`photogram.dense.evaluation.masked_psnr`); None without pixels or when they are equal."""
     import math
 
-    import numpy as np
+    from photogram.dense.evaluation import masked_psnr
 
-    if not mask.any():
-        return None
-    diff = image[mask].astype(np.float64) - reference[mask].astype(np.float64)
-    mse = float(np.mean(diff**2))
-    return None if mse <= 0 else 10.0 * math.log10(255.0**2 / mse)
+    value = masked_psnr(image, reference, mask)
+    return value if math.isfinite(value) else None
 
 
 def _reference(path: Path, camera):
