@@ -36,6 +36,11 @@ logger = logging.getLogger(__name__)
 
 _F1, _F2, _F3 = "float64[::1]", "float64[:, ::1]", "float64[:, :, ::1]"
 _I1, _I2 = "int64[::1]", "int64[:, ::1]"
+_S2, _S3 = "float32[:, ::1]", "float32[:, :, ::1]"
+# PatchMatch's per-level arrays (ref, srcs, sizes, M, b, K_r^-1) and the geometric term's (source depth
+# maps, their sizes, Mb, bb, λ, ψ_max; placeholders in the photometric round): photogram.dense.patchmatch
+_PM_LEVEL = (_S2, _S3, _I2, _F3, _F2, _F2)
+_PM_GEOM = (_S3, _I2, _F3, _F2, "float64", "float64")
 _RO2 = "Array(float64, 2, 'C', readonly=True)"
 _RO1 = "Array(float64, 1, 'C', readonly=True)"
 
@@ -109,6 +114,22 @@ KERNEL_GROUPS: dict[str, tuple[tuple[str, str, tuple[str, ...], float], ...]] = 
          (_F2, _F2, _F2, _F1, _F1, _I1, _I1, _I1, _F3, _F2, _F3, _F1, _F1, "float64"), 3.0),
         ("sfm.global_mapper", "_select_tracks_kernel", (_I1, _I1, _I1, "int64", "int64"), 1.0),
     ),
+    # the dense stage's depth maps (photogram.dense.pipeline._depth_task): the plane sweep ...
+    "plane_sweep": (
+        ("dense.planesweep", "_stack_channels", (_S3, _S2, _S3), 1.0),
+        ("dense.planesweep", "_ncc_cost", (_S3, _S2, _S2, "float32", _S2), 1.0),
+        ("dense.planesweep", "_aggregate_and_track",
+         (_S3, "int32", "int32", _S2, _S2, "int32[:, ::1]", _S2, _S2), 1.0),
+    ),
+    # ... and PatchMatch, photometric and geometric rounds (the same specialisations)
+    "patchmatch": (
+        ("dense.patchmatch", "_patchmatch_pass",
+         (*_PM_LEVEL, _F2, _F3, _F2, "int64", "int64", "int64", "int64", "float64", "float64", "float64", "float64",
+          "float64", "float64", "int64", "float64", "int64", "int64", _I2, *_PM_GEOM), 20.0),
+        ("dense.patchmatch", "_initial_costs",
+         (*_PM_LEVEL, _F2, _F3, "int64", "int64", "int64", "float64", "float64", _F2, *_PM_GEOM), 10.0),
+        ("dense.patchmatch", "_forward_backward_errors", (_F2, _F3, _F2, _F3, _F2, _S3, _I2, "float64", _F2), 3.0),
+    ),
 }
 # the groups of a whole reconstruction (photogram demo, photogram reconstruct)
 RECONSTRUCTION_GROUPS: tuple[str, ...] = ("matching", "two_view", "mapping")
@@ -116,6 +137,8 @@ RECONSTRUCTION_GROUPS: tuple[str, ...] = ("matching", "two_view", "mapping")
 # the kernel groups a worker task needs, by the task's "module.function" (see photogram.executor)
 TASK_KERNELS: dict[str, tuple[str, ...]] = {
     "photogram.features.pair_matching.match_and_verify": ("matching", "two_view"),
+    # (dense_reconstruct warms "plane_sweep" alone for the sweep method)
+    "photogram.dense.pipeline._depth_task": ("plane_sweep", "patchmatch"),
 }
 
 NOTICE = "compiling kernels, first run only"

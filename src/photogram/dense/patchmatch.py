@@ -34,6 +34,24 @@ plane sweep (:func:`photogram.dense.planesweep.plane_sweep_depth`) or ``initial`
 level starts from the planes of the coarser one (each fine pixel intersects its coarse pixel's plane)
 with ``fine_iterations`` iterations, up to the size of the given images. Pixels whose aggregated NCC
 is below ``min_ncc`` or whose reference window has no texture are invalid (NaN), as in the sweep.
+
+Geometric consistency (Schönberger et al. 2016, §4.3 and eq. 8; COLMAP's ``geom_consistency``; the
+"geometric consistency guided" iterations of Xu & Tao's ACMM, CVPR 2019): once every image has a
+photometric map, a second round refines each map against its sources' maps (``source_depths``). A
+source's cost of a hypothesis becomes ``(1 - NCC_s) + λ min(ψ_s, ψ_max)``, ψ_s the forward-backward
+reprojection error of the hypothesis' centre point (the point at its depth on the pixel's ray): project
+it into s, read s's depth at the nearest pixel (COLMAP's point-filtered depth texture; bilinear reads
+would blend the two sides of a depth edge into a point on neither), back-project that source pixel at
+that depth and project it into the reference; ψ_s is the distance to the pixel, in reference pixels
+(:func:`forward_backward_error`). A lookup behind a camera, outside s's map or on an invalid depth costs
+ψ_max. λ = ``geom_consistency_regularizer`` (0.3), ψ_max = ``geom_consistency_max_cost`` (3 px), as in
+COLMAP. The best-k selection uses these combined per-source costs, so a source whose map disagrees
+counts less. The round starts from the photometric planes at the images' size (``initial``; its
+invalid pixels get random planes) and runs ``geom_iterations`` red-black iterations there (the
+perturbation ranges of a late iteration). Validity and confidence then use the winning plane's
+photometric cost alone (mean of its k lowest 1 - NCC_s, ``min_ncc``), as COLMAP's filter tests the
+photometric NCC: the confidence keeps its meaning (an NCC in [-1, 1]) in both rounds, and the
+agreement between views is left to the fusion, which checks it anyway.
 """
 
 from __future__ import annotations
@@ -57,12 +75,13 @@ from photogram.dense.planesweep import (
 )
 from photogram.geometry.rigid import Rigid3
 
-__all__ = ["PatchMatchOptions", "patchmatch_depth"]
+__all__ = ["PatchMatchOptions", "forward_backward_error", "patchmatch_depth"]
 
 _MAX_COST = 2.0
 _MASK32 = 0xFFFFFFFF
 # propagation neighbours (dx, dy): distance 1 and 5 along the axes, all of the other colour (Gipuma)
 _PROPAGATION = np.array([[-1, 0], [1, 0], [0, -1], [0, 1], [-5, 0], [5, 0], [0, -5], [0, 5]], dtype=np.int64)
+_GEOMETRIC_LEVEL = 512  # the geometric round's passes draw from pass ids no photometric level uses
 
 
 @dataclass(frozen=True)
@@ -85,6 +104,17 @@ class PatchMatchOptions:
         min_cos_view: hypotheses whose normal makes an angle with the viewing ray of cosine below this
             are not tried (grazing planes).
         seed: seed of the random hypotheses.
+        geom_consistency: the dense stage (:func:`photogram.dense.pipeline.dense_reconstruct`) runs a
+            second, geometric round from the first round's (photometric) maps of every image (module
+            docstring). :func:`patchmatch_depth` itself runs it whenever it is given ``source_depths``.
+            Off by default: it makes the depth maps more accurate (benchmarks/dense.py at 400 px: share
+            of pixels within 1 % of the true depth 93.3 -> 94.5 %, fountain maps agreeing 87.6 -> 90.1 %)
+            but not the fused points (F1 at 0.5 % 86.2 -> 86.0: the fusion's consistency check already
+            removes what it removes, and consistent errors pass both), for 1.5-2x the time.
+        geom_consistency_regularizer: λ, the weight of the forward-backward reprojection error in a
+            source's cost (Schönberger et al. 2016, eq. 8; COLMAP's default 0.3).
+        geom_consistency_max_cost: ψ_max, the truncation of that error, reference pixels (COLMAP: 3).
+        geom_iterations: red-black iterations of the geometric round (at the images' size only).
     """
 
     window_radius: int = 5
@@ -100,6 +130,10 @@ class PatchMatchOptions:
     min_texture: float = 2.0
     min_cos_view: float = 0.1
     seed: int = 0
+    geom_consistency: bool = False
+    geom_consistency_regularizer: float = 0.3
+    geom_consistency_max_cost: float = 3.0
+    geom_iterations: int = 2
 
     def __post_init__(self) -> None:
         if self.window_radius < 1:
@@ -123,6 +157,13 @@ class PatchMatchOptions:
             raise ValueError(f"min_texture must be non-negative, got {self.min_texture}")
         if not 0.0 <= self.min_cos_view < 1.0:
             raise ValueError(f"min_cos_view must be in [0, 1), got {self.min_cos_view}")
+        if not (math.isfinite(self.geom_consistency_regularizer) and self.geom_consistency_regularizer >= 0):
+            raise ValueError("geom_consistency_regularizer must be non-negative, got "
+                             f"{self.geom_consistency_regularizer}")
+        if not (math.isfinite(self.geom_consistency_max_cost) and self.geom_consistency_max_cost > 0):
+            raise ValueError(f"geom_consistency_max_cost must be positive, got {self.geom_consistency_max_cost}")
+        if self.geom_iterations < 0:
+            raise ValueError(f"geom_iterations must be non-negative, got {self.geom_iterations}")
 
 
 # ------------------------------------------------------------------------------------------ kernels
@@ -178,10 +219,41 @@ def _reference_window(ref, x, y, radius, step, sigma_s, sigma_c, xs, ys, rv, wv)
 
 
 @numba.njit(cache=True)
+def _fb_error(M, b, Mb, bb, dsrc, dsizes, s, x, y, depth, max_cost):  # pragma: no cover - compiled
+    """Forward-backward reprojection error ψ (reference pixels) of the point at ``depth`` on pixel (x, y)'s
+    ray through source ``s``'s depth map (Schönberger et al. 2016, §4.3; COLMAP's
+    ``ComputeGeomConsistencyCost``), truncated at ``max_cost``; OpenCV pixel coordinates.
+
+    The point projects into s at ``p_s ~ depth M_s (x, y, 1) + b_s``; s's depth D there is read at the
+    nearest pixel (as COLMAP's point-filtered texture: no blending across depth edges); the source point
+    ``D K_s^-1 (u, v, 1)`` projects back into the reference at ``p_r ~ D Mb_s (u, v, 1) + bb_s``;
+    ψ = |(x, y) - p_r|. A projection behind a camera, outside s's map or onto an invalid (NaN) depth
+    costs ``max_cost``."""
+    pz = depth * (M[s, 2, 0] * x + M[s, 2, 1] * y + M[s, 2, 2]) + b[s, 2]
+    if not pz > 1e-12:
+        return max_cost
+    u = (depth * (M[s, 0, 0] * x + M[s, 0, 1] * y + M[s, 0, 2]) + b[s, 0]) / pz
+    v = (depth * (M[s, 1, 0] * x + M[s, 1, 1] * y + M[s, 1, 2]) + b[s, 1]) / pz
+    if not (u >= -0.5 and v >= -0.5 and u < dsizes[s, 0] - 0.5 and v < dsizes[s, 1] - 0.5):
+        return max_cost
+    d_s = float(dsrc[s, int(v + 0.5), int(u + 0.5)])  # the nearest pixel (u, v >= -0.5: truncation = floor)
+    if not d_s > 0.0:
+        return max_cost
+    qz = d_s * (Mb[s, 2, 0] * u + Mb[s, 2, 1] * v + Mb[s, 2, 2]) + bb[s, 2]
+    if not qz > 1e-12:
+        return max_cost
+    ex = x - (d_s * (Mb[s, 0, 0] * u + Mb[s, 0, 1] * v + Mb[s, 0, 2]) + bb[s, 0]) / qz
+    ey = y - (d_s * (Mb[s, 1, 0] * u + Mb[s, 1, 1] * v + Mb[s, 1, 2]) + bb[s, 1]) / qz
+    return min(math.sqrt(ex * ex + ey * ey), max_cost)
+
+
+@numba.njit(cache=True)
 def _plane_cost(srcs, sizes, M, b, Kinv, x, y, depth, n0, n1, n2, k, xs, ys, rv, wv, n_samp, mean_r, var_r,
-                costs_src):  # pragma: no cover - compiled
-    """Aggregated cost (mean of the k lowest 1 - NCC_w over the sources) of the plane through the
-    point at ``depth`` on pixel (x, y)'s ray with normal (n0, n1, n2); OpenCV pixel coordinates."""
+                costs_src, dsrc, dsizes, Mb, bb, geom_w, geom_max):  # pragma: no cover - compiled
+    """Aggregated cost (mean of the k lowest per-source costs) of the plane through the point at
+    ``depth`` on pixel (x, y)'s ray with normal (n0, n1, n2); OpenCV pixel coordinates. A source's cost
+    is 1 - NCC_w, plus ``geom_w`` min(ψ_s, ``geom_max``) when ``geom_w`` > 0 (:func:`_fb_error` through
+    the source depth maps ``dsrc``)."""
     # q = nᵀ K_r^-1 (OpenCV pixels): rho = nᵀX = depth * q.(x, y, 1)
     q0 = n0 * Kinv[0, 0] + n1 * Kinv[1, 0] + n2 * Kinv[2, 0]
     q1 = n0 * Kinv[0, 1] + n1 * Kinv[1, 1] + n2 * Kinv[2, 1]
@@ -211,6 +283,8 @@ def _plane_cost(srcs, sizes, M, b, Kinv, x, y, depth, n0, n1, n2, k, xs, ys, rv,
             if var_s > 1e-6:
                 ncc = (mrs - mean_r * ms) / math.sqrt(var_r * var_s)
                 cost = 1.0 - min(max(ncc, -1.0), 1.0)
+        if geom_w > 0.0:
+            cost += geom_w * _fb_error(M, b, Mb, bb, dsrc, dsizes, s, x, y, depth, geom_max)
         insert_sorted(costs_src, s, cost)
     total = 0.0
     for s in range(k):
@@ -219,9 +293,9 @@ def _plane_cost(srcs, sizes, M, b, Kinv, x, y, depth, n0, n1, n2, k, xs, ys, rv,
 
 
 @numba.njit(parallel=True, cache=True, fastmath=False)
-def _initial_costs(ref, srcs, sizes, M, b, Kinv, depth, normal, k, radius, step, sigma_s, sigma_c,
-                   cost):  # pragma: no cover - compiled
-    """The aggregated cost of every pixel's current plane."""
+def _initial_costs(ref, srcs, sizes, M, b, Kinv, depth, normal, k, radius, step, sigma_s, sigma_c, cost, dsrc,
+                   dsizes, Mb, bb, geom_w, geom_max):  # pragma: no cover - compiled
+    """The aggregated cost of every pixel's current plane (with the geometric term when ``geom_w`` > 0)."""
     h, w = ref.shape
     side = (2 * radius) // step + 1
     for y in numba.prange(h):
@@ -236,7 +310,8 @@ def _initial_costs(ref, srcs, sizes, M, b, Kinv, depth, normal, k, radius, step,
                 cost[y, x] = _MAX_COST
                 continue
             cost[y, x] = _plane_cost(srcs, sizes, M, b, Kinv, x, y, depth[y, x], normal[y, x, 0], normal[y, x, 1],
-                                     normal[y, x, 2], k, xs, ys, rv, wv, n_samp, mean_r, var_r, costs_src)
+                                     normal[y, x, 2], k, xs, ys, rv, wv, n_samp, mean_r, var_r, costs_src, dsrc,
+                                     dsizes, Mb, bb, geom_w, geom_max)
 
 
 @numba.njit(cache=True)
@@ -252,9 +327,10 @@ def _random_unit(state):  # pragma: no cover - compiled
 @numba.njit(parallel=True, cache=True, fastmath=False)
 def _patchmatch_pass(ref, srcs, sizes, M, b, Kinv, depth, normal, cost, colour, k, radius, step, sigma_s, sigma_c,
                      inv_near, inv_far, depth_scale, normal_scale, refine_steps, min_cos, seed, pass_id,
-                     offsets):  # pragma: no cover - compiled
+                     offsets, dsrc, dsizes, Mb, bb, geom_w, geom_max):  # pragma: no cover - compiled
     """One checkerboard pass: every pixel with (x + y) % 2 == colour tries its neighbours' planes
-    (``offsets`` (P, 2) of the other colour), then random and perturbed planes; keeps the cheapest.
+    (``offsets`` (P, 2) of the other colour), then random and perturbed planes; keeps the cheapest
+    (costs of :func:`_plane_cost`, with the geometric term when ``geom_w`` > 0).
 
     ``depth_scale``: range of the inverse-depth perturbation (1 / depth units); ``normal_scale``: of
     the normal's (unitless, per component); both divided by 4 at each refinement step.
@@ -306,7 +382,7 @@ def _patchmatch_pass(ref, srcs, sizes, M, b, Kinv, depth, normal, cost, colour, 
                 if m0 == best_n0 and m1 == best_n1 and m2 == best_n2 and abs(d - best_d) <= 1e-9 * d:
                     continue  # the plane this pixel already has
                 c = _plane_cost(srcs, sizes, M, b, Kinv, x, y, d, m0, m1, m2, k, xs, ys, rv, wv, n_samp, mean_r,
-                                var_r, costs_src)
+                                var_r, costs_src, dsrc, dsizes, Mb, bb, geom_w, geom_max)
                 if c < best_c:
                     best_c = c
                     best_d = d
@@ -354,7 +430,7 @@ def _patchmatch_pass(ref, srcs, sizes, M, b, Kinv, depth, normal, cost, colour, 
                     continue
                 d = 1.0 / inv
                 c = _plane_cost(srcs, sizes, M, b, Kinv, x, y, d, m0, m1, m2, k, xs, ys, rv, wv, n_samp, mean_r,
-                                var_r, costs_src)
+                                var_r, costs_src, dsrc, dsizes, Mb, bb, geom_w, geom_max)
                 if c < best_c:
                     best_c = c
                     best_d = d
@@ -467,10 +543,97 @@ def _texture_mask(ref: np.ndarray, radius: int, min_texture: float) -> np.ndarra
     return np.sqrt(np.maximum(var, 0.0)) >= min_texture
 
 
+def _backward_arrays(camera_ref: Camera, cam_ref_from_world: Rigid3, cameras: list[Camera],
+                     poses: list[Rigid3]) -> tuple[np.ndarray, np.ndarray]:
+    """The back-projection parts of the forward-backward error, OpenCV pixels: Mb (S, 3, 3) =
+    K_r R_rs K_s^-1 and bb (S, 3) = K_r t_rs, so that a source pixel (u, v) at depth D maps to the
+    reference pixel ``~ D Mb (u, v, 1) + bb``."""
+    K_r = calibration_matrix_to_opencv(camera_ref.calibration_matrix())
+    Mb = np.empty((len(cameras), 3, 3))
+    bb = np.empty((len(cameras), 3))
+    for s, (cam, pose) in enumerate(zip(cameras, poses, strict=True)):
+        ref_from_src = cam_ref_from_world * pose.inverse()
+        Mb[s] = K_r @ ref_from_src.rotation @ np.linalg.inv(calibration_matrix_to_opencv(cam.calibration_matrix()))
+        bb[s] = K_r @ ref_from_src.translation
+    return Mb, bb
+
+
+def _source_depth_arrays(depths: list[np.ndarray] | None, cameras: list[Camera],
+                         where: str) -> tuple[np.ndarray, np.ndarray]:
+    """The source depth maps padded into (S, Hmax, Wmax) float32 (NaN outside each map) and their
+    sizes (S, 2) (width, height); with ``depths`` None, the empty placeholders of the photometric
+    kernels. Raises ValueError on a count or a size that does not match the cameras."""
+    if depths is None:
+        return np.zeros((1, 1, 1), dtype=np.float32), np.zeros((1, 2), dtype=np.int64)
+    if len(depths) != len(cameras):
+        raise ValueError(f"{where}: {len(depths)} source depth maps for {len(cameras)} source images")
+    shapes = [np.shape(d) for d in depths]
+    for s, (shape, cam) in enumerate(zip(shapes, cameras, strict=True)):
+        if shape != (cam.height, cam.width):
+            raise ValueError(f"{where}: source depth map {s} has shape {shape}, its camera is "
+                             f"{cam.width}x{cam.height}")
+    dsrc = np.full((len(depths), max(h for h, _ in shapes), max(w for _, w in shapes)), np.nan, dtype=np.float32)
+    dsizes = np.zeros((len(depths), 2), dtype=np.int64)
+    for s, d in enumerate(depths):
+        dsrc[s, :d.shape[0], :d.shape[1]] = d
+        dsizes[s] = (d.shape[1], d.shape[0])
+    return dsrc, dsizes
+
+
+@numba.njit(parallel=True, cache=True)
+def _forward_backward_errors(depth, M, b, Mb, bb, dsrc, dsizes, max_cost, out):  # pragma: no cover - compiled
+    """ψ (:func:`_fb_error`, source 0) of every pixel's depth; NaN where the depth is not positive."""
+    h, w = depth.shape
+    for y in numba.prange(h):
+        for x in range(w):
+            d = depth[y, x]
+            if d > 0.0:
+                out[y, x] = _fb_error(M, b, Mb, bb, dsrc, dsizes, 0, x, y, d, max_cost)
+            else:
+                out[y, x] = np.nan
+
+
+def forward_backward_error(depth_ref: np.ndarray, camera_ref: Camera, cam_ref_from_world: Rigid3,
+                           depth_src: np.ndarray, camera_src: Camera, cam_src_from_world: Rigid3,
+                           max_cost: float = 3.0) -> np.ndarray:
+    """The forward-backward reprojection error of a reference depth map through a source depth map.
+
+    The geometric term of PatchMatch (Schönberger et al., "Pixelwise view selection for unstructured
+    multi-view stereo", ECCV 2016, §4.3): pixel p of the reference at depth d is the point X; X projects
+    into the source at q, the source's depth at q (nearest pixel) gives the source point Y, and
+    ψ = |p - π_r(Y)| in reference pixels (0 where both maps agree on the surface).
+
+    Args:
+        depth_ref: (H, W) reference depths (z, pose units; NaN or <= 0: no depth) at the size of ``camera_ref``.
+        camera_ref, cam_ref_from_world: the reference's pinhole camera and pose.
+        depth_src: (Hs, Ws) the source's depth map (NaN = invalid) at the size of ``camera_src``.
+        camera_src, cam_src_from_world: the source's pinhole camera and pose.
+        max_cost: ψ is truncated here; a point that projects behind a camera, outside the source map or
+            onto an invalid source depth gets ``max_cost`` (pixels).
+    Returns:
+        (H, W) float64 ψ in [0, max_cost] (pixels); NaN where the reference has no depth.
+    """
+    depth_ref = np.asarray(depth_ref, dtype=np.float64)
+    if depth_ref.shape != (camera_ref.height, camera_ref.width):
+        raise ValueError(f"forward_backward_error: reference depth map {depth_ref.shape}, camera "
+                         f"{camera_ref.width}x{camera_ref.height}")
+    if not max_cost > 0:
+        raise ValueError(f"forward_backward_error: max_cost must be positive, got {max_cost}")
+    _, _, M, b, _ = _level_arrays(camera_ref, cam_ref_from_world, [np.zeros((1, 1), np.float32)], [camera_src],
+                                  [cam_src_from_world])
+    Mb, bb = _backward_arrays(camera_ref, cam_ref_from_world, [camera_src], [cam_src_from_world])
+    dsrc, dsizes = _source_depth_arrays([np.asarray(depth_src, dtype=np.float32)], [camera_src],
+                                        "forward_backward_error")
+    out = np.empty(depth_ref.shape)
+    _forward_backward_errors(np.ascontiguousarray(depth_ref), M, b, Mb, bb, dsrc, dsizes, float(max_cost), out)
+    return out
+
+
 def patchmatch_depth(image_ref: np.ndarray, camera_ref: Camera, cam_ref_from_world: Rigid3,
                      images_src: list[np.ndarray], cameras_src: list[Camera], cams_src_from_world: list[Rigid3],
                      depth_range: tuple[float, float], options: PatchMatchOptions | None = None,
-                     initial: DepthMap | None = None, sweep_options: PlaneSweepOptions | None = None) -> DepthMap:
+                     initial: DepthMap | None = None, sweep_options: PlaneSweepOptions | None = None,
+                     source_depths: list[np.ndarray] | None = None) -> DepthMap:
     """Depth, normal and confidence maps of a reference image from S >= 1 source images by PatchMatch.
 
     Same conventions as :func:`photogram.dense.planesweep.plane_sweep_depth`; the method is in the
@@ -485,14 +648,25 @@ def patchmatch_depth(image_ref: np.ndarray, camera_ref: Camera, cam_ref_from_wor
         options: PatchMatch options.
         initial: a start (depth, normal maps; NaN = unknown) at the size of one of the pyramid's levels
             (the images halved 0, 1, ... times), PatchMatch starts there; at another size it is
-            resized to the coarsest level. None: the plane sweep at the coarsest level.
+            resized to the coarsest level. None: the plane sweep at the coarsest level. With
+            ``source_depths``: the photometric map this geometric round starts from, at the images'
+            size (another size is resized to it; None: computed here first, photometric, with the
+            same options).
         sweep_options: options of that plane sweep.
+        source_depths: the geometric-consistency round (module docstring): the S source views'
+            (photometric) depth maps, (Hs, Ws) float at each source camera's size, NaN = invalid.
+            Then ``options.geom_iterations`` iterations run at the images' size with the per-source
+            cost (1 - NCC_s) + λ min(ψ_s, ψ_max) (λ = ``geom_consistency_regularizer``, ψ_max =
+            ``geom_consistency_max_cost``, ψ_s: :func:`forward_backward_error`), used by the best-k
+            selection too; validity and confidence use the winning plane's photometric NCC alone.
     Returns:
         the :class:`~photogram.dense.planesweep.DepthMap`: depth (H, W), normals (H, W, 3) in the camera
-        frame facing the camera, confidence = aggregated NCC of the winning plane; NaN where invalid.
+        frame facing the camera, confidence = aggregated NCC of the winning plane (photometric: the mean
+        of its k best 1 - NCC_s, also with ``source_depths``); NaN where invalid.
         ``num_depths`` is the number of planes of the starting sweep (0 with ``initial``).
     Raises:
-        ValueError: no source image, image sizes that differ from the cameras, a bad depth range.
+        ValueError: no source image, image sizes that differ from the cameras, a bad depth range,
+            source depth maps that do not match the source cameras.
     """
     options = options or PatchMatchOptions()
     if not images_src or not (len(images_src) == len(cameras_src) == len(cams_src_from_world)):
@@ -512,9 +686,49 @@ def patchmatch_depth(image_ref: np.ndarray, camera_ref: Camera, cam_ref_from_wor
             raise ValueError(f"patchmatch_depth: source image {g.shape[1]}x{g.shape[0]}, camera "
                              f"{cam.width}x{cam.height}")
         grays.append(g)
+    dsrc, dsizes = _source_depth_arrays(source_depths, list(cameras_src), "patchmatch_depth")
+    geometric = source_depths is not None
     n_src = len(grays)
     k = int(min(max(options.best_k or math.ceil(n_src / 2), 1), n_src))
     inv_range = (1.0 / far, 1.0 / near)
+    sigma_s = float(options.sigma_spatial or options.window_radius)
+    radius, step = int(options.window_radius), int(options.window_step)
+    sigma_c = float(options.sigma_color)
+    inv_span = inv_range[1] - inv_range[0]
+    no_geom = _source_depth_arrays(None, [], "")
+    no_back = (np.zeros((1, 3, 3)), np.zeros((1, 3)))
+
+    if geometric:
+        num_depths = 0
+        if initial is None:
+            initial = patchmatch_depth(image_ref, camera_ref, cam_ref_from_world, images_src, cameras_src,
+                                       cams_src_from_world, depth_range, options, None, sweep_options)
+            num_depths = initial.num_depths
+        depth0, normal0 = np.asarray(initial.depth, dtype=np.float32), np.asarray(initial.normal, dtype=np.float32)
+        if depth0.shape != (h, w):
+            depth0 = cv2.resize(depth0, (w, h), interpolation=cv2.INTER_NEAREST)
+            normal0 = cv2.resize(normal0, (w, h), interpolation=cv2.INTER_NEAREST)
+        # the geometric round's random starts (invalid photometric pixels) come from their own stream
+        depth, normal = _fill_start(depth0, normal0, camera_ref, inv_range, np.random.default_rng([options.seed, 1]))
+        srcs, sizes, M, b, Kinv = _level_arrays(camera_ref, cam_ref_from_world, grays, list(cameras_src),
+                                                list(cams_src_from_world))
+        Mb, bb = _backward_arrays(camera_ref, cam_ref_from_world, list(cameras_src), list(cams_src_from_world))
+        geom_w, geom_max = float(options.geom_consistency_regularizer), float(options.geom_consistency_max_cost)
+        cost = np.empty(depth.shape)
+        _initial_costs(ref, srcs, sizes, M, b, Kinv, depth, normal, k, radius, step, sigma_s, sigma_c, cost, dsrc,
+                       dsizes, Mb, bb, geom_w, geom_max)
+        for it in range(options.geom_iterations):
+            scale = 0.5 ** (it + 2)  # the photometric map is close: perturbations of a late iteration
+            for colour in (0, 1):
+                pass_id = (_GEOMETRIC_LEVEL * 1024 + it) * 2 + colour
+                _patchmatch_pass(ref, srcs, sizes, M, b, Kinv, depth, normal, cost, colour, k, radius, step, sigma_s,
+                                 sigma_c, inv_range[1], inv_range[0], 0.25 * inv_span * scale, 0.5 * scale,
+                                 int(options.refine_steps), float(options.min_cos_view), int(options.seed), pass_id,
+                                 _PROPAGATION, dsrc, dsizes, Mb, bb, geom_w, geom_max)
+        # validity and confidence: the winning plane's photometric cost (as COLMAP's filter)
+        _initial_costs(ref, srcs, sizes, M, b, Kinv, depth, normal, k, radius, step, sigma_s, sigma_c, cost,
+                       *no_geom, *no_back, 0.0, 1.0)
+        return _finish(ref, depth, normal, cost, options, num_depths)
 
     # the pyramid, finest first
     pyramid = [(ref, camera_ref, grays, list(cameras_src))]
@@ -544,9 +758,6 @@ def patchmatch_depth(image_ref: np.ndarray, camera_ref: Camera, cam_ref_from_wor
     rng = np.random.default_rng(options.seed)
     depth, normal = _fill_start(depth0, normal0, pyramid[start][1], inv_range, rng)
 
-    sigma_s = float(options.sigma_spatial or options.window_radius)
-    radius, step = int(options.window_radius), int(options.window_step)
-    inv_span = inv_range[1] - inv_range[0]
     sweeps_done = 0
     cost = np.empty(depth.shape)
     for level in range(start, -1, -1):
@@ -555,18 +766,25 @@ def patchmatch_depth(image_ref: np.ndarray, camera_ref: Camera, cam_ref_from_wor
             depth, normal = _upsample_planes(depth, normal, pyramid[level + 1][1], cr, inv_range)
         srcs, sizes, M, b, Kinv = _level_arrays(cr, cam_ref_from_world, gs, cs, cams_src_from_world)
         cost = np.empty(depth.shape)
-        _initial_costs(r, srcs, sizes, M, b, Kinv, depth, normal, k, radius, step, sigma_s,
-                       float(options.sigma_color), cost)
+        _initial_costs(r, srcs, sizes, M, b, Kinv, depth, normal, k, radius, step, sigma_s, sigma_c, cost,
+                       *no_geom, *no_back, 0.0, 1.0)
         iterations = options.coarse_iterations if level == start else options.fine_iterations
         for it in range(iterations):
             scale = 0.5 ** sweeps_done
             for colour in (0, 1):
                 pass_id = (level * 1024 + it) * 2 + colour
                 _patchmatch_pass(r, srcs, sizes, M, b, Kinv, depth, normal, cost, colour, k, radius, step, sigma_s,
-                                 float(options.sigma_color), inv_range[1], inv_range[0], 0.25 * inv_span * scale,
-                                 0.5 * scale, int(options.refine_steps), float(options.min_cos_view),
-                                 int(options.seed), pass_id, _PROPAGATION)
+                                 sigma_c, inv_range[1], inv_range[0], 0.25 * inv_span * scale, 0.5 * scale,
+                                 int(options.refine_steps), float(options.min_cos_view), int(options.seed), pass_id,
+                                 _PROPAGATION, *no_geom, *no_back, 0.0, 1.0)
             sweeps_done += 1
+    return _finish(ref, depth, normal, cost, options, num_depths)
+
+
+def _finish(ref: np.ndarray, depth: np.ndarray, normal: np.ndarray, cost: np.ndarray, options: PatchMatchOptions,
+            num_depths: int) -> DepthMap:
+    """The output maps: NaN where the aggregated photometric NCC (1 - ``cost``) is below ``min_ncc`` or
+    the reference window has no texture."""
     ncc = 1.0 - cost
     textured = _texture_mask(ref, options.window_radius, options.min_texture)
     valid = textured & (ncc >= options.min_ncc) & np.isfinite(depth) & (depth > 0)
@@ -574,4 +792,3 @@ def patchmatch_depth(image_ref: np.ndarray, camera_ref: Camera, cam_ref_from_wor
     normal_out = np.where(valid[:, :, None], normal, np.nan).astype(np.float32)
     confidence = np.where(valid, np.clip(ncc, -1.0, 1.0), np.nan).astype(np.float32)
     return DepthMap(depth_out, normal_out, confidence, num_depths)
-

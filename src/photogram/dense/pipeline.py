@@ -9,6 +9,8 @@ then :func:`dense_reconstruct` writes there (depth maps by the plane sweep or, w
               <name>.normal.npy              (H, W, 3) float32 camera-frame normals
               <name>.conf.npy                (H, W) float32 aggregated NCC
               <name>.json                    config hash, sources, depth range, time (written last)
+              <name>.photometric.{depth,normal,conf}.npy, .json
+                                             PatchMatch with geometric consistency: the first round's maps
     dense/<k>/fused.ply, fused.ply.vis       fused points (:mod:`photogram.dense.fusion`)
     dense/<k>/meshed.ply, meshed.obj         the mesh (:mod:`photogram.dense.mesh`)
     dense/<k>/textured.obj (+ .mtl, .png)    the textured mesh (:mod:`photogram.dense.texture`; mesh stage)
@@ -26,6 +28,15 @@ recomputed, so an interrupted run resumes; a cached map that fails the check is 
 warning naming the file; depth maps are computed in ``num_workers`` processes (one per core by default,
 each with one OpenCV thread), and the fusion memory-maps them from disk. An image with no usable source
 view gets no depth map and a warning; a workspace without a sparse model is an error that says so.
+
+PatchMatch with geometric consistency (``DenseConfig.patchmatch.geom_consistency``, the default; COLMAP's
+``geom_consistency``) runs two rounds, each resumable in the same way: a photometric map of every image
+(``<name>.photometric.*``, its hash blind to the geometric options), then a geometric map of every image
+from its own photometric map and its sources' (:func:`photogram.dense.patchmatch.patchmatch_depth` with
+``source_depths``), written as the final ``<name>.depth/.normal/.conf.npy``; the geometric hash holds
+the photometric hash and the digests of the photometric maps it reads, so a source's changed map
+recomputes the maps that use it. An image none of whose sources has a photometric map keeps its
+photometric map (copied, with a warning: ``DenseReport.photometric_only``). The fusion reads the final maps.
 """
 
 from __future__ import annotations
@@ -49,7 +60,7 @@ from photogram.dense.fusion import FusedPoints, FusionOptions, FusionView, fuse_
 from photogram.dense.mesh import Mesh, MeshOptions, mesh_from_points, write_mesh
 from photogram.dense.neighbours import NeighbourOptions, depth_ranges, select_neighbours
 from photogram.dense.patchmatch import PatchMatchOptions, patchmatch_depth
-from photogram.dense.planesweep import PlaneSweepOptions, plane_sweep_depth
+from photogram.dense.planesweep import DepthMap, PlaneSweepOptions, plane_sweep_depth
 from photogram.dense.texture import TextureOptions
 from photogram.executor import peak_rss_mb
 from photogram.geometry.rigid import Rigid3
@@ -78,7 +89,9 @@ class DenseConfig:
         depth_margin: the sparse points' depth range is widened by this fraction.
         method: how the depth maps are computed: "sweep" (fronto-parallel plane sweep,
             :mod:`photogram.dense.planesweep`) or "patchmatch" (slanted planes started from the sweep
-            at a coarse size, :mod:`photogram.dense.patchmatch`).
+            at a coarse size, :mod:`photogram.dense.patchmatch`; with ``patchmatch.geom_consistency``
+            (default) in two rounds: photometric maps of all images, then each map refined for
+            geometric consistency with its sources' photometric maps; the module docstring).
         neighbours, sweep, patchmatch, fusion, mesh: the options of each step.
         make_mesh: mesh the fused points.
         texture: texture the mesh in the mesh stage (:func:`mesh_workspace`: ``textured.obj/.mtl/.png``
@@ -114,7 +127,9 @@ class DenseConfig:
 class DenseReport:
     """What the dense stage did (times in seconds, memory in MiB)."""
 
-    depth_maps: dict[str, str] = field(default_factory=dict)  # name -> "computed" | "reused"
+    depth_maps: dict[str, str] = field(default_factory=dict)  # name -> "computed" | "reused" (the final maps)
+    photometric_maps: dict[str, str] = field(default_factory=dict)  # the first round's, with geometric consistency
+    photometric_only: dict[str, str] = field(default_factory=dict)  # name -> why its final map is the photometric one
     skipped: dict[str, str] = field(default_factory=dict)  # name -> why no depth map
     recomputed: dict[str, str] = field(default_factory=dict)  # name -> why its cached maps were not used
     num_points: int = 0
@@ -136,7 +151,10 @@ class DenseReport:
     def lines(self) -> list[str]:
         computed = sum(v == "computed" for v in self.depth_maps.values())
         rows = [f"depth maps: {len(self.depth_maps)} ({computed} computed, {len(self.depth_maps) - computed} "
-                f"reused), {len(self.skipped)} images without one",
+                f"reused), {len(self.skipped)} images without one"
+                + (f"; photometric round: {sum(v == 'computed' for v in self.photometric_maps.values())} computed, "
+                   f"{sum(v == 'reused' for v in self.photometric_maps.values())} reused"
+                   if self.photometric_maps else ""),
                 f"fused points: {self.num_points}" + (
                     f", median reprojection consistency {self.median_reprojection_px:.3f} px, median relative "
                     f"depth disagreement {100 * self.median_depth_error:.3f} %" if self.num_points else "")]
@@ -146,6 +164,7 @@ class DenseReport:
                     + f"; peak memory {self.peak_memory_mib:.0f} MiB")
         rows += [f"  {name}: no depth map ({why})" for name, why in sorted(self.skipped.items())]
         rows += [f"  {name}: recomputed ({why})" for name, why in sorted(self.recomputed.items())]
+        rows += [f"  {name}: photometric depth map only ({why})" for name, why in sorted(self.photometric_only.items())]
         return rows
 
 
@@ -185,6 +204,43 @@ def load_view_image(path: str | os.PathLike, camera: Camera) -> np.ndarray:
     if (image.shape[1], image.shape[0]) != (camera.width, camera.height):
         image = cv2.resize(image, (camera.width, camera.height), interpolation=cv2.INTER_AREA)
     return image
+
+
+def matching_image(path: str | os.PathLike, camera: Camera) -> np.ndarray:
+    """An undistorted image as the depth maps match it, at the camera's size: 8-bit images as
+    :func:`load_view_image` gives them (BGR uint8); 16-bit and float images (thermal, radiometric) as
+    (H, W) float32 grey levels, their 0.5-99.5 percentile range mapped onto 0..255 without rounding.
+
+    Quantising such an image to 8 bits after a min-max stretch leaves a plain wall a few grey levels
+    (one hot lamp in the view takes the range), below the NCC's texture threshold: on Thermitage's
+    16-bit TIFFs the sweep found a depth for 6 % of the pixels from the 8-bit copies and for 56-66 %
+    from these. The percentiles keep the 0..255 scale of the thresholds (``min_texture``,
+    ``sigma_color``) meaningful whatever the sensor's range; NCC itself does not depend on the scale.
+    """
+    from photogram.io.images import read_image
+
+    image = read_image(path)
+    if image.dtype == np.uint8:
+        return load_view_image(path, camera)
+    grey = image.astype(np.float32)
+    if grey.ndim == 3:
+        grey = grey[:, :, :3].mean(axis=2)
+    finite = np.isfinite(grey)
+    lo, hi = np.percentile(grey[finite], [0.5, 99.5]) if finite.any() else (0.0, 1.0)
+    grey = np.where(finite, (grey - lo) * np.float32(255.0 / max(hi - lo, 1e-12)), 0.0).astype(np.float32)
+    if (grey.shape[1], grey.shape[0]) != (camera.width, camera.height):
+        grey = cv2.resize(grey, (camera.width, camera.height), interpolation=cv2.INTER_AREA)
+    return grey
+
+
+def _bits(path: Path) -> int:
+    """Bits per sample of an image file (8 when it cannot be read: the depth task then says why)."""
+    from photogram.thermal.radiometric import image_bit_depth
+
+    try:
+        return image_bit_depth(path)
+    except (OSError, ValueError):
+        return 8
 
 
 def _pose(pose: Rigid3) -> list[float]:
@@ -242,24 +298,46 @@ def check_depth_files(stem: Path, width: int, height: int) -> str | None:
     return None
 
 
+def _load_maps(stem: Path) -> DepthMap:
+    """The depth, normal and confidence maps ``<stem>.depth/.normal/.conf.npy``."""
+    return DepthMap(*(np.load(stem.with_name(f"{stem.name}.{kind}.npy"), allow_pickle=False) for kind in _MAP_KINDS),
+                    0)
+
+
 def _depth_task(task: dict[str, Any]) -> dict[str, Any]:
-    """Compute and write one depth map (runs in a worker process)."""
+    """Compute and write one depth map (runs in a worker process).
+
+    ``task["round"]`` "geometric": PatchMatch's geometric round from the photometric maps at
+    ``task["initial"]`` (a stem) and the sources' photometric depth maps (``source["depth"]``, a path, or
+    None: no map, all invalid); with ``task["fallback"]`` the photometric maps are copied unchanged."""
     start = time.perf_counter()
-    ref_cam = Camera("PINHOLE", *task["camera"])
-    ref = load_view_image(Path(task["image"]), ref_cam)
-    cams, imgs, poses = [], [], []
-    for src in task["sources"]:
-        cam = Camera("PINHOLE", *src["camera"])
-        cams.append(cam)
-        imgs.append(load_view_image(Path(src["image"]), cam))
-        poses.append(Rigid3(np.reshape(src["pose"][:9], (3, 3)), src["pose"][9:]))
     pose = Rigid3(np.reshape(task["pose"][:9], (3, 3)), task["pose"][9:])
-    if task.get("method", "sweep") == "patchmatch":
-        dm = patchmatch_depth(ref, ref_cam, pose, imgs, cams, poses, tuple(task["depth_range"]),
-                              PatchMatchOptions(**task["patchmatch"]), sweep_options=PlaneSweepOptions(**task["sweep"]))
+    geometric = task.get("round") == "geometric"
+    if geometric and task.get("fallback"):
+        dm = _load_maps(Path(task["initial"]))
     else:
-        dm = plane_sweep_depth(ref, ref_cam, pose, imgs, cams, poses, tuple(task["depth_range"]),
-                               PlaneSweepOptions(**task["sweep"]))
+        ref_cam = Camera("PINHOLE", *task["camera"])
+        ref = matching_image(Path(task["image"]), ref_cam)
+        cams, imgs, poses = [], [], []
+        for src in task["sources"]:
+            cam = Camera("PINHOLE", *src["camera"])
+            cams.append(cam)
+            imgs.append(matching_image(Path(src["image"]), cam))
+            poses.append(Rigid3(np.reshape(src["pose"][:9], (3, 3)), src["pose"][9:]))
+        if geometric:
+            source_depths = [np.load(src["depth"], allow_pickle=False) if src.get("depth")
+                             else np.full((cam.height, cam.width), np.nan, dtype=np.float32)
+                             for src, cam in zip(task["sources"], cams, strict=True)]
+            dm = patchmatch_depth(ref, ref_cam, pose, imgs, cams, poses, tuple(task["depth_range"]),
+                                  PatchMatchOptions(**task["patchmatch"]), initial=_load_maps(Path(task["initial"])),
+                                  source_depths=source_depths)
+        elif task.get("method", "sweep") == "patchmatch":
+            dm = patchmatch_depth(ref, ref_cam, pose, imgs, cams, poses, tuple(task["depth_range"]),
+                                  PatchMatchOptions(**task["patchmatch"]),
+                                  sweep_options=PlaneSweepOptions(**task["sweep"]))
+        else:
+            dm = plane_sweep_depth(ref, ref_cam, pose, imgs, cams, poses, tuple(task["depth_range"]),
+                                   PlaneSweepOptions(**task["sweep"]))
     stem = Path(task["stem"])
     _save_npy(stem.with_name(stem.name + ".depth.npy"), dm.depth)
     _save_npy(stem.with_name(stem.name + ".normal.npy"), dm.normal)
@@ -268,6 +346,10 @@ def _depth_task(task: dict[str, Any]) -> dict[str, Any]:
     info = {"hash": task["hash"], "sources": [s["name"] for s in task["sources"]],
             "depth_range": task["depth_range"], "num_depths": dm.num_depths,
             "valid_fraction": float(np.mean(np.isfinite(dm.depth))), "seconds": seconds}
+    if "round" in task:
+        info["round"] = task["round"]
+    if task.get("fallback"):
+        info["fallback"] = True
     atomic_write_json(stem.with_name(stem.name + ".json"), info, fsync=False)
     return {"name": task["name"], **info}
 
@@ -277,6 +359,91 @@ def _worker_init() -> None:
 
     cv2.setNumThreads(1)
     numba.set_num_threads(1)  # one process per core already
+
+
+_PHOTOMETRIC = ".photometric"  # the first round's maps with geometric consistency: <name>.photometric.*
+_GEOMETRIC_OPTIONS = ("geom_consistency", "geom_consistency_regularizer", "geom_consistency_max_cost",
+                      "geom_iterations")
+
+
+def _file_digest(path: Path) -> str:
+    import hashlib
+
+    return hashlib.blake2b(path.read_bytes(), digest_size=16).hexdigest()
+
+
+def _reusable(stem: Path, expected_hash: str, camera: Camera, name: str, report: DenseReport) -> bool:
+    """Whether the maps at ``stem`` were written with ``expected_hash`` (their ``.json``) and are sound
+    (:func:`check_depth_files`; when not, a warning naming the file and ``report.recomputed[name]``)."""
+    marker = stem.with_name(stem.name + ".json")
+    done = False
+    if marker.is_file():
+        try:
+            done = json.loads(marker.read_text()).get("hash") == expected_hash
+        except (OSError, ValueError, AttributeError):
+            logger.warning(f"dense: {marker} is unreadable; recomputing the depth map of {name}")
+    if done:
+        problem = check_depth_files(stem, camera.width, camera.height)
+        if problem:
+            logger.warning(f"dense: {problem}; recomputing the depth map of {name}")
+            report.recomputed[name] = problem
+            done = False
+    return done
+
+
+def _geometric_tasks(have: dict[int, dict[str, Any]], neighbours: dict[int, list[int]], images, cameras,
+                     depth_dir: Path, config: DenseConfig, report: DenseReport) -> list[dict[str, Any]]:
+    """The geometric round's tasks (PatchMatch's geometric consistency) of the images with a photometric
+    map (``have``: their photometric tasks); the maps already on disk with the same hash are reused.
+
+    The hash covers the image's photometric task (options, cameras, poses, sources), the geometric
+    options, and the bytes of the photometric maps it reads: its own depth and normal maps (the start)
+    and each source's depth map (blake2b digests), so a source's changed photometric map recomputes the
+    maps that depend on it. A source without a photometric map (it got none) counts as all-invalid; an
+    image none of whose sources has one keeps its photometric maps as the final ones, with a warning.
+    """
+    options = dataclasses.asdict(config.patchmatch)
+    digests = {}
+    for iid, task in have.items():
+        stem = Path(task["stem"])
+        digests[iid] = {kind: _file_digest(stem.with_name(f"{stem.name}.{kind}.npy")) for kind in ("depth", "normal")}
+    out = []
+    for iid, task in have.items():
+        name = images[iid].name
+        ids = neighbours[iid]
+        sources = [dict(src, depth=str(Path(have[s]["stem"]).with_name(Path(have[s]["stem"]).name + ".depth.npy"))
+                        if s in have else None) for src, s in zip(task["sources"], ids, strict=True)]
+        fallback = not any(s in have for s in ids)
+        final = depth_dir / _safe_name(name)
+        geo = {k: v for k, v in task.items() if k != "hash"} | {
+            "stem": str(final), "round": "geometric", "initial": task["stem"], "patchmatch": options,
+            "sources": sources, "fallback": fallback}
+        geo["hash"] = config_hash({"round": "geometric", "photometric": task["hash"], "initial": digests[iid],
+                                   "patchmatch": options, "fallback": fallback,
+                                   "sources": [{"name": images[s].name, "photometric": have[s]["hash"],
+                                                "depth": digests[s]["depth"]} if s in have else None for s in ids]})
+        if fallback:
+            why = "none of its source views has a photometric depth map"
+            report.photometric_only[name] = why
+            logger.warning(f"dense: {name}: {why}; its depth map stays the photometric one")
+        if _reusable(final, geo["hash"], cameras[iid], name, report):
+            report.depth_maps[name] = "reused"
+        else:
+            out.append(geo)
+    return out
+
+
+def _warm_depth_kernels(method: str, workers: int) -> None:
+    """Compile the depth maps' kernels once, here, before ``workers`` processes would each compile them
+    (:mod:`photogram._kernels`; nothing when cached; never fatal)."""
+    try:
+        from photogram._kernels import kernel_groups_for, warm_kernels
+
+        groups = kernel_groups_for(_depth_task)
+        warm_kernels(groups if method == "patchmatch" else tuple(g for g in groups if g != "patchmatch"),
+                     processes=workers)
+    except Exception as err:  # the workers then compile at first use
+        logger.debug("kernels: warm-up skipped: %s", err)
 
 
 def dense_reconstruct(reconstruction: Reconstruction, image_dir: str | os.PathLike, output_dir: str | os.PathLike,
@@ -312,6 +479,9 @@ def dense_reconstruct(reconstruction: Reconstruction, image_dir: str | os.PathLi
     cameras = depth_map_cameras(reconstruction, config.max_image_size)
     images = reconstruction.images
     sweep = dataclasses.asdict(config.sweep)
+    geometric = config.method == "patchmatch" and config.patchmatch.geom_consistency
+    # the first round's options: without those of the geometric round (changing them keeps its maps)
+    pm_photometric = {k: v for k, v in dataclasses.asdict(config.patchmatch).items() if k not in _GEOMETRIC_OPTIONS}
     tasks, have = [], {}
     for iid in reconstruction.registered_image_ids():
         im = images[iid]
@@ -328,43 +498,47 @@ def dense_reconstruct(reconstruction: Reconstruction, image_dir: str | os.PathLi
         sources = [{"name": images[s].name, "image": str(Path(image_dir) / images[s].name),
                     "camera": [cameras[s].width, cameras[s].height, cameras[s].params.tolist()],
                     "pose": _pose(images[s].cam_from_world)} for s in neighbours[iid]]
-        task = {"name": im.name, "image": str(Path(image_dir) / im.name), "stem": str(depth_dir / _safe_name(im.name)),
+        stem = depth_dir / (_safe_name(im.name) + (_PHOTOMETRIC if geometric else ""))
+        task = {"name": im.name, "image": str(Path(image_dir) / im.name), "stem": str(stem),
                 "camera": [cam.width, cam.height, cam.params.tolist()], "pose": _pose(im.cam_from_world),
                 "sources": sources, "depth_range": [float(v) for v in ranges[iid]], "sweep": sweep}
         if config.method != "sweep":  # (the sweep's tasks, and so its cached maps' hashes, are unchanged)
-            task |= {"method": config.method, "patchmatch": dataclasses.asdict(config.patchmatch)}
+            task |= {"method": config.method, "patchmatch": pm_photometric}
+        if _bits(Path(image_dir) / im.name) > 8:  # matched at full precision (matching_image)
+            task["values"] = "full precision"
         task["hash"] = config_hash({k: v for k, v in task.items() if k not in ("image", "stem")}
                                    | {"sources": [{k: v for k, v in s.items() if k != "image"} for s in sources]})
         have[iid] = task
-        marker = depth_dir / f"{_safe_name(im.name)}.json"
-        done = False
-        if marker.is_file():
-            try:
-                done = json.loads(marker.read_text()).get("hash") == task["hash"]
-            except (OSError, ValueError, AttributeError):
-                logger.warning(f"dense: {marker} is unreadable; recomputing the depth map of {im.name}")
-        if done:
-            problem = check_depth_files(depth_dir / _safe_name(im.name), cam.width, cam.height)
-            if problem:
-                logger.warning(f"dense: {problem}; recomputing the depth map of {im.name}")
-                report.recomputed[im.name] = problem
-                done = False
-        if done:
-            report.depth_maps[im.name] = "reused"
+        if _reusable(stem, task["hash"], cam, im.name + (" (photometric)" if geometric else ""), report):
+            (report.photometric_maps if geometric else report.depth_maps)[im.name] = "reused"
         else:
             tasks.append(task)
-    workers = min(config.num_workers or (os.cpu_count() or 1), max(len(tasks), 1))
-    if workers <= 1:
-        results = map(_depth_task, tasks)
-        pool = None
-    else:
-        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"), initializer=_worker_init)
-        results = pool.map(_depth_task, tasks)
+    workers = min(config.num_workers or (os.cpu_count() or 1), max(len(have), 1))
+    pool = None
+
+    def run(round_tasks: list[dict[str, Any]], desc: str):
+        nonlocal pool
+        if workers <= 1 or len(round_tasks) <= 1:
+            return progress(map(_depth_task, round_tasks), total=len(round_tasks), desc=desc, unit="img")
+        if pool is None:
+            _warm_depth_kernels(config.method, workers)
+            pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                                       initializer=_worker_init)
+        return progress(pool.map(_depth_task, round_tasks), total=len(round_tasks), desc=desc, unit="img")
+
     try:
-        for result in progress(results, total=len(tasks), desc="depth maps", unit="img"):
-            report.depth_maps[result["name"]] = "computed"
+        for result in run(tasks, "depth maps (photometric)" if geometric else "depth maps"):
+            (report.photometric_maps if geometric else report.depth_maps)[result["name"]] = "computed"
             logger.info("depth map %s: %d planes, %.0f %% valid, %.1f s", result["name"], result["num_depths"],
                         100 * result["valid_fraction"], result["seconds"])
+        if geometric:
+            start_geometric = time.perf_counter()
+            for result in run(_geometric_tasks(have, neighbours, images, cameras, depth_dir, config, report),
+                              "depth maps (geometric)"):
+                report.depth_maps[result["name"]] = "computed"
+                logger.info("depth map %s (geometric): %.0f %% valid, %.1f s", result["name"],
+                            100 * result["valid_fraction"], result["seconds"])
+            report.seconds["depth_maps_geometric"] = time.perf_counter() - start_geometric
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)
