@@ -53,8 +53,19 @@ PSNR and SSIM (:func:`~photogram.dense.evaluation.masked_psnr`, :func:`~photogra
 windows wholly inside the covered pixels), the mean over the held-out views, with the covered share.
 Target: PatchMatch's PSNR >= 22 dB (``heldout_psnr``).
 
-The thermal check (MAD of a thermal float texture on thermitage-DUNR-TIR) is not measured here yet:
-``thermal_mad_counts=nan``.
+**thermal** (thermitage-DUNR-TIR, the thermal key check): the 45 radiometric TIFFs reconstructed by the
+pipeline as ``photogram reconstruct --thermal-preprocess clahe`` with the lab calibration, at the cost of
+the real-data test (1536 SIFT features, sequential pairs within 7 images; the workspace under ``--work``
+is reused), then every 5th registered image (name order) left out: the thermal stage, depth maps,
+fusion, mesh and texture run on the model of the others through the workspace stages (``run_thermal``,
+``run_dense``, ``run_mesh``: the float texture of the original files' values, ``textured_thermal.npy``),
+and each held-out view is rendered from it (:func:`photogram.dense.texture.render_textured` with the float
+atlas, the undistorted camera at the depth maps' size) and compared with the same file's values in that
+camera (:meth:`photogram.thermal.views.RadiometricSource.values`) on the pixels the mesh covers with a
+value: the median absolute difference in counts (``thermal_mad_counts``, values as measured), and the
+same with the texture built with the per-image offsets and each held-out image shifted by its own
+median difference (its drift, which the offsets model), against the spread the thermal stage reports
+for the training model's points (median std across views, raw and after the offsets): the targets.
 
 Run: ``python benchmarks/dense.py [--parts synthetic,real,heldout] [--synthetic-size 1600]
 [--real-size 1600] [--work DIR]``. On the shared 2-core machine ``--synthetic-size 400 --real-size 400``
@@ -110,7 +121,8 @@ from photogram.scene.synthetic import look_at
 TOLERANCES = (0.002, 0.005, 0.01)  # of the scene depth
 DATASETS = {"fountain": "strecha-fountain-P11", "herzjesu": "strecha-Herz-Jesu-P8"}
 METHODS = ("patchmatch", "sweep")
-PARTS = ("synthetic", "real", "heldout")
+PARTS = ("synthetic", "real", "heldout", "thermal")
+THERMITAGE = "thermitage-DUNR-TIR"
 
 
 # ------------------------------------------------------------------------------------ synthetic scene
@@ -382,9 +394,11 @@ def run_dense(rec: Reconstruction, image_dir: Path, out: Path, method: str, size
     if max_faces is not None:
         config = dataclasses.replace(config, mesh=dataclasses.replace(config.mesh, max_faces=max_faces))
     report = dense_reconstruct(rec, image_dir, out, config)
-    seconds = []
+    per_image: dict[str, float] = {}  # an image's rounds (PatchMatch's photometric + geometric) add up
     for path in sorted((out / "depth_maps").glob("*.json")):
-        seconds.append(float(json.loads(path.read_text())["seconds"]))
+        image = path.name.removesuffix(".json").removesuffix(".photometric")
+        per_image[image] = per_image.get(image, 0.0) + float(json.loads(path.read_text())["seconds"])
+    seconds = list(per_image.values())
     return DenseRun(report, seconds, out, depth_map_cameras(rec, size))
 
 
@@ -415,10 +429,11 @@ def _fmt(value: float, digits: int = 2, unit: str = "") -> str:
 
 
 def _table(title: str, rows: list[tuple[str, list[str]]], methods: list[str]) -> None:
+    width = max([44, *(len(name) + 1 for name, _ in rows)])
     print(title)
-    print(f"  {'':<44}" + "".join(f"{m:>16}" for m in methods))
+    print(f"  {'':<{width}}" + "".join(f"{m:>16}" for m in methods))
     for name, values in rows:
-        print(f"  {name:<44}" + "".join(f"{v:>16}" for v in values))
+        print(f"  {name:<{width}}" + "".join(f"{v:>16}" for v in values))
 
 
 def _time_rows(runs: dict[str, DenseRun]) -> list[tuple[str, list[str]]]:
@@ -668,6 +683,129 @@ def part_heldout(args, work: Path) -> dict[str, dict]:
     return rows
 
 
+def _without_images(rec: Reconstruction, drop: set[int]) -> Reconstruction:
+    """A copy of a model without the images ``drop`` (their observations removed; points left with fewer
+    than 2 observations dropped)."""
+    from photogram.scene.reconstruction import Point3D
+
+    out = Reconstruction()
+    for cid, cam in rec.cameras.items():
+        out.add_camera(cam.copy(), cid)
+    for iid, im in rec.images.items():
+        if iid not in drop:
+            out.add_image(Image(iid, im.name, im.camera_id, im.cam_from_world, im.keypoints, im.point3d_ids.copy()))
+    dropped = np.fromiter(drop, dtype=np.int64, count=len(drop))
+    for pid, point in rec.points3d.items():
+        keep = ~np.isin(point.image_ids, dropped)
+        if keep.sum() >= 2:
+            out.points3d[pid] = Point3D(point.xyz.copy(), point.color.copy(), point.error, point.image_ids[keep],
+                                        point.point2d_idxs[keep])
+    kept = np.fromiter(out.points3d, dtype=np.int64, count=len(out.points3d))
+    for im in out.images.values():
+        im.point3d_ids[(im.point3d_ids >= 0) & ~np.isin(im.point3d_ids, kept)] = -1
+    out._next_point3d_id = rec._next_point3d_id
+    return out
+
+
+def part_thermal(args, work: Path) -> dict[str, dict]:
+    """Thermitage without every 5th image: the float texture of the rest rendered into the held-out views."""
+    from photogram.cli import build_parser
+    from photogram.commands.pipeline_options import config_from_args
+    from photogram.dense.pipeline import _scaled
+    from photogram.dense.texture import read_textured_obj, render_textured
+    from photogram.io.colmap_model import read_model, write_model
+    from photogram.io.workspace import Workspace
+    from photogram.pipeline import reconstruct, run_mesh, run_thermal
+    from photogram.pipeline import run_dense as run_dense_stage
+    from photogram.thermal.views import RadiometricSource
+    from photogram.undistort import UndistortOptions, undistorted_camera
+
+    root = shared_data_dir() / THERMITAGE
+    tiffs = root / "Datasets" / "TIR" / "RadTIFF"
+    camera_file = root / "Camera Calibration" / "DUNR-GeoCamCal-TIR.xml"
+    full_ws = work / "thermal" / "reconstruction"
+    args_cli = build_parser().parse_args(
+        ["reconstruct", str(tiffs), "-o", str(full_ws), "--camera", str(camera_file), "--thermal-preprocess", "clahe",
+         "--max-features", "1536", "--pairs", "sequential", "--window", "7", "--quiet", "--no-report",
+         "--workers", str(args.workers)])
+    config = config_from_args(args_cli)
+    start = time.perf_counter()
+    with Workspace(full_ws) as ws:
+        models = reconstruct(tiffs, ws, config).models
+    if not models:
+        raise RuntimeError(f"{THERMITAGE}: no model")
+    full = max(models, key=lambda m: len(m.registered_image_ids()))
+    ids = sorted(full.registered_image_ids(), key=lambda i: full.images[i].name)
+    held = ids[::5]
+    train = _without_images(full, set(held))
+    print(f"{THERMITAGE}: {len(ids)} registered images ({time.perf_counter() - start:.0f} s), held out "
+          f"{len(held)}: {', '.join(full.images[i].name for i in held)}", flush=True)
+    source = RadiometricSource(tiffs)
+    options = UndistortOptions()
+    rows: dict[str, dict] = {}
+    for method in args.methods:
+        folder = work / "thermal" / method
+        shutil.rmtree(folder, ignore_errors=True)
+        cfg = config.override({"dense.options.method": method, "dense.options.max_image_size": args.real_size,
+                               "dense.options.num_workers": args.workers})
+        if args.mesh_max_faces:
+            cfg = cfg.override({"dense.options.mesh.max_faces": args.mesh_max_faces})
+        t0 = time.perf_counter()
+        with Workspace(folder) as ws:
+            write_model(train, ws.sparse_dir(0))
+            document = run_thermal(ws, cfg, images=tiffs, models=[read_model(ws.sparse_dir(0))]).document
+            run_dense_stage(ws, cfg, images=tiffs)
+            seconds = time.perf_counter() - t0
+            result = {"seconds": seconds}
+            for offsets in (False, True):
+                mesh = run_mesh(ws, cfg.override({"dense.options.thermal_offsets": offsets}), images=tiffs).mesh
+                if mesh is None or not mesh.texture or "thermal" not in mesh.texture:
+                    result["offsets" if offsets else "raw"] = {"mad": np.nan, "cover": 0.0, "per_view": []}
+                    continue
+                textured = read_textured_obj(folder / "dense" / "0" / "textured.obj")
+                atlas = np.load(folder / "dense" / "0" / "textured_thermal.npy")
+                diffs, cover = [], []
+                for iid in held:
+                    im = full.images[iid]
+                    cam = full.cameras[im.camera_id]
+                    view = _scaled(undistorted_camera(cam, options.alpha, options.max_scale), args.real_size)
+                    rendered, mask = render_textured(textured, view, im.cam_from_world, atlas=atlas)
+                    measured, _ = source.values(im.name, cam, view)
+                    ok = mask & np.isfinite(rendered) & np.isfinite(measured)
+                    d = (rendered - measured)[ok].astype(np.float64)
+                    if offsets and d.size:
+                        d -= np.median(d)
+                    diffs.append(d)
+                    cover.append(float(ok.mean()))
+                pooled = np.concatenate(diffs) if diffs else np.zeros(0)
+                result["offsets" if offsets else "raw"] = {
+                    "mad": float(np.median(np.abs(pooled))) if pooled.size else np.nan, "cover": float(np.mean(cover)),
+                    "per_view": [float(np.median(np.abs(d))) if d.size else np.nan for d in diffs],
+                    "faces": mesh.num_faces, "faces_textured": mesh.texture.get("faces_textured")}
+            model = document["models"][0]
+            result["spread_raw"] = model["spread"]["std"]["median"]
+            result["spread_offsets"] = ((model.get("image_offsets") or {}).get("spread_std_after") or {}).get("median",
+                                                                                                              np.nan)
+            result["fused"] = json.loads((ws.reports_dir / "dense.json").read_text()).get("num_points")
+        rows[method] = result
+        print(f"  {method}: done in {time.perf_counter() - t0:.1f} s", flush=True)
+    methods = list(rows)
+    table = [
+        ("held-out MAD, values as measured (counts)", [_fmt(rows[m]["raw"]["mad"], 2) for m in methods]),
+        ("  target: the points' spread across views (counts)", [_fmt(rows[m]["spread_raw"], 2) for m in methods]),
+        ("held-out MAD, with the per-image offsets (counts)", [_fmt(rows[m]["offsets"]["mad"], 2) for m in methods]),
+        ("  target: the spread after the offsets (counts)", [_fmt(rows[m]["spread_offsets"], 2) for m in methods]),
+        ("held-out pixels with a rendered value (%)", [_fmt(100 * rows[m]["raw"]["cover"], 1) for m in methods]),
+        ("fused points", [str(rows[m]["fused"]) for m in methods]),
+        ("mesh faces (textured)", [f"{rows[m]['raw'].get('faces')} ({rows[m]['raw'].get('faces_textured')})"
+                                   for m in methods]),
+        ("thermal + depth maps + fusion (s)", [_fmt(rows[m]["seconds"], 1) for m in methods]),
+    ]
+    _table(f"{THERMITAGE} held-out thermal views ({len(held)} of {len(ids)}), renders in {work / 'thermal'}:", table,
+           methods)
+    return rows
+
+
 def _choices(text: str, allowed, what: str) -> list[str]:
     items = [s.strip() for s in text.split(",") if s.strip()]
     bad = [s for s in items if s not in allowed]
@@ -680,7 +818,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                      epilog="See the module docstring for what each part measures.")
     parser.add_argument("--parts", type=lambda s: _choices(s, PARTS, "--parts"), default=list(PARTS),
-                        help="comma-separated: synthetic, real, heldout (default all)")
+                        help="comma-separated: synthetic, real, heldout, thermal (default all)")
     parser.add_argument("--datasets", type=lambda s: _choices(s, DATASETS, "--datasets"), default=list(DATASETS),
                         help="real part: fountain, herzjesu (default both)")
     parser.add_argument("--methods", type=lambda s: _choices(s, METHODS, "--methods"), default=list(METHODS),
@@ -702,6 +840,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     needed = (args.datasets if "real" in args.parts else []) + (["fountain"] if "heldout" in args.parts else [])
     missing = [DATASETS[k] for k in needed if not (shared_data_dir() / DATASETS[k] / "images").is_dir()]
+    if "thermal" in args.parts and not (shared_data_dir() / THERMITAGE / "Datasets" / "TIR" / "RadTIFF").is_dir():
+        missing.append(THERMITAGE)
     if missing:
         print(f"{', '.join(sorted(set(missing)))} not found under {shared_data_dir()} (set PHOTOGRAM_DATA)",
               file=sys.stderr)
@@ -723,7 +863,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{args.workers or 'one per core'} depth-map workers", flush=True)
         nan = float("nan")
         f1 = {m: nan for m in METHODS}
-        depth_err = fountain = heldout = nan
+        depth_err = fountain = heldout = thermal_mad = nan
         if "synthetic" in args.parts:
             syn = part_synthetic(args, work)
             f1 |= {m: r["scores"][0.005][2] for m, r in syn.items()}
@@ -735,10 +875,14 @@ def main(argv: list[str] | None = None) -> int:
         if "heldout" in args.parts:
             held = part_heldout(args, work)
             heldout = held["patchmatch"]["psnr"] if "patchmatch" in held else nan
-        print("thermal part: not measured by this benchmark yet")
+        if "thermal" in args.parts:
+            thermal = part_thermal(args, work)
+            method = "patchmatch" if "patchmatch" in thermal else next(iter(thermal))
+            thermal_mad = thermal[method]["raw"]["mad"]
         print(f"total {time.perf_counter() - start:.0f} s")
         print(f"RESULT f1_patchmatch={f1['patchmatch']:.4f} f1_sweep={f1['sweep']:.4f} depth_err_pct={depth_err:.4f} "
-              f"fountain_seconds={fountain:.1f} heldout_psnr={heldout:.2f} thermal_mad_counts=nan")
+              f"fountain_seconds={fountain:.1f} heldout_psnr={heldout:.2f} "
+              f"thermal_mad_counts={thermal_mad:.2f}")
     finally:
         if tmp is not None:
             tmp.cleanup()
