@@ -195,7 +195,7 @@ def test_clean_up_applies_to_the_poisson_mesh_too(monkeypatch) -> None:
 def test_mesh_faces_flag_reaches_the_config() -> None:
     parser = build_parser()
     for argv in (["dense", "WS"], ["reconstruct", "IMAGES", "-o", "WS", "--dense"]):
-        assert config_from_args(parser.parse_args(argv)).dense.options.mesh.max_faces is None
+        assert config_from_args(parser.parse_args(argv)).dense.options.mesh.max_faces == 500_000
         config = config_from_args(parser.parse_args([*argv, "--mesh-faces", "50000"]))
         assert config.dense.options.mesh.max_faces == 50000
         assert config_from_args(parser.parse_args([*argv, "--mesh-faces", "0"])).dense.options.mesh.max_faces == 0

@@ -46,8 +46,7 @@ def register(commands) -> None:
                    help="Poisson: drop this lowest density quantile (default 0.05)")
     m.add_argument("--faces", type=nonnegative_int, default=None, metavar="N",
                    help="decimate the mesh to at most N faces (quadric error edge collapses) after dropping "
-                        "small pieces (default {=dense.options.mesh.max_faces}; None or 0: no decimation; else "
-                        "at least 4)")
+                        "small pieces (default {=dense.options.mesh.max_faces}; 0: no decimation)")
     m.add_argument("--obj", action="store_true", help="also write the OBJ beside the PLY")
     m.set_defaults(func=_cmd_mesh)
 

@@ -259,8 +259,8 @@ def add_dense_options(p: argparse.ArgumentParser) -> None:
                    help="auto (default): screened Poisson when Open3D is installed (photogram[mesh]), else sdf")
     g.add_argument("--mesh-faces", type=nonnegative_int, default=None, metavar="N",
                    help="decimate the mesh to at most N faces (quadric error edge collapses) after dropping "
-                        "small pieces, before texturing (default {=dense.options.mesh.max_faces}; None or 0: no "
-                        "decimation; else at least 4)")
+                        "small pieces, before texturing (default {=dense.options.mesh.max_faces}; 0: no "
+                        "decimation)")
     g.add_argument("--no-mesh", action="store_true", default=None, help="stop after the fused points")
     g.add_argument("--no-texture", action="store_true", default=None,
                    help="mesh without texturing it (default: textured.obj/.mtl/.png and textured.glb from the "

@@ -73,7 +73,12 @@ class MeshOptions:
             a stray point: it seeds no tangent plane, no band and no colour.
         min_component_faces: connected pieces with fewer faces are dropped (every method).
         max_faces: face budget: a mesh with more faces is decimated to at most this many
-            (:func:`decimate_mesh`); None or 0: no decimation; else at least 4.
+            (:func:`decimate_mesh`); None or 0: no decimation; else at least 4. The default, half a
+            million, bounds what comes after the mesh rather than its detail (the texture adds that): the
+            texturing rasterises every face in every view (about 5 s per million faces and view on this
+            2-core machine), and the OBJ, the glTF and the report's viewer grow with the faces. The sdf
+            mesh of 45 thermal views at 640 px had 2.7 million faces (texturing: 10 minutes), fountain-P11
+            at 400 px 0.73 million.
     """
 
     method: str = "auto"
@@ -85,7 +90,7 @@ class MeshOptions:
     k: int = 8
     min_neighbours: int = 3
     min_component_faces: int = 50
-    max_faces: int | None = None
+    max_faces: int | None = 500_000
 
     def __post_init__(self) -> None:
         if self.method not in ("auto", "poisson", "sdf"):
