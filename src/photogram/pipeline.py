@@ -1159,14 +1159,15 @@ def _temperature_hook(workspace: Workspace, model_index: int, source):
     undistorted camera of ``dense/<k>/sparse`` (:meth:`RadiometricSource.values`), None when unreadable."""
     from photogram.io.colmap_model import read_model
 
-    models: dict[str, Reconstruction] = {}
+    models: dict[str, object] = {}  # read on the first call: the dense stage undistorts the model first
 
     def values(name: str):
         if not models:
             models["original"] = read_model(workspace.sparse_dir(model_index, create=False))
             models["undistorted"] = read_model(workspace.root / "dense" / str(model_index) / "sparse")
+            models["ids"] = {im.name: iid for iid, im in models["original"].images.items()}
         original, undistorted = models["original"], models["undistorted"]
-        iid = next((i for i, im in original.images.items() if im.name == name), None)
+        iid = models["ids"].get(name)
         if iid is None or iid not in undistorted.images:
             return None
         try:

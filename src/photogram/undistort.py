@@ -36,6 +36,7 @@ from photogram.io.images import ImageReadError, read_image, write_image
 
 __all__ = [
     "UndistortOptions",
+    "source_pixels",
     "undistort_image",
     "undistort_images",
     "undistort_points",
@@ -131,13 +132,20 @@ def undistorted_camera(camera: Camera, alpha: float = 0.0, max_scale: float = 2.
     return Camera("PINHOLE", width, height, [fx, fy, cx - x0, cy - y0], camera.camera_id)
 
 
-def undistortion_maps(camera: Camera, pinhole: Camera) -> tuple[np.ndarray, np.ndarray]:
-    """``cv2.remap`` tables (map_x, map_y), float32 (H', W') of ``pinhole``'s size: for every pixel of
-    the undistorted image, the OpenCV pixel of the original image that sees the same ray."""
+def source_pixels(camera: Camera, pinhole: Camera) -> np.ndarray:
+    """(H' * W', 2) float64, row-major over ``pinhole``'s pixels: the position (COLMAP convention, pixel
+    centres at +0.5) in ``camera``'s image of the ray through each pixel centre of ``pinhole`` (same
+    centre and orientation); NaN where the camera model has no projection."""
     ys, xs = np.mgrid[0:pinhole.height, 0:pinhole.width]
     pixels = np.column_stack([xs.ravel() + 0.5, ys.ravel() + 0.5])
-    rays = pinhole.unproject(pixels)
-    src = camera.img_from_cam(rays) - 0.5  # OpenCV convention for remap
+    return camera.img_from_cam(pinhole.unproject(pixels))
+
+
+def undistortion_maps(camera: Camera, pinhole: Camera) -> tuple[np.ndarray, np.ndarray]:
+    """``cv2.remap`` tables (map_x, map_y), float32 (H', W') of ``pinhole``'s size: for every pixel of
+    the undistorted image, the OpenCV pixel of the original image that sees the same ray
+    (:func:`source_pixels`)."""
+    src = source_pixels(camera, pinhole) - 0.5  # OpenCV convention for remap
     src = np.where(np.isfinite(src), src, -1e6).astype(np.float32)
     return (src[:, 0].reshape(pinhole.height, pinhole.width), src[:, 1].reshape(pinhole.height, pinhole.width))
 

@@ -194,7 +194,11 @@ def load_view_image(path: str | os.PathLike, camera: Camera) -> np.ndarray:
     area averaging when the camera is smaller)."""
     from photogram.io.images import read_image
 
-    image = read_image(path)
+    return _view_image(read_image(path), camera)
+
+
+def _view_image(image: np.ndarray, camera: Camera) -> np.ndarray:
+    """:func:`load_view_image` of an image already read."""
     if image.ndim == 2:
         image = cv2.cvtColor(image, cv2.COLOR_GRAY2BGR)
     if image.dtype != np.uint8:
@@ -221,7 +225,7 @@ def matching_image(path: str | os.PathLike, camera: Camera) -> np.ndarray:
 
     image = read_image(path)
     if image.dtype == np.uint8:
-        return load_view_image(path, camera)
+        return _view_image(image, camera)
     grey = image.astype(np.float32)
     if grey.ndim == 3:
         grey = grey[:, :, :3].mean(axis=2)

@@ -27,6 +27,7 @@ import numpy as np
 from photogram.camera import Camera
 from photogram.camera.pixels import sample_bilinear
 from photogram.thermal.radiometric import RadiometricCalibration, read_radiometric
+from photogram.undistort import source_pixels
 
 __all__ = ["RadiometricSource", "read_image_offsets", "resample_to_camera"]
 
@@ -53,9 +54,7 @@ def resample_to_camera(values: np.ndarray, camera: Camera, view_camera: Camera) 
     if img.ndim != 2 or img.shape != (camera.height, camera.width):
         raise ValueError(f"values must be ({camera.height}, {camera.width}) for a {camera.width}x{camera.height} "
                          f"camera, got {img.shape}")
-    ys, xs = np.mgrid[0:view_camera.height, 0:view_camera.width]
-    centres = np.column_stack([xs.ravel() + 0.5, ys.ravel() + 0.5])
-    src = camera.img_from_cam(view_camera.unproject(centres))
+    src = source_pixels(camera, view_camera)
     # unproject-then-project leaves ~1e-13 px of round-off: a position that IS a file pixel centre gets
     # that pixel's value, not a 1e-13 mix with its neighbour
     grid = np.rint(src - 0.5) + 0.5
