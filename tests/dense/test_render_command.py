@@ -184,10 +184,7 @@ def test_render_orbit_without_torch(workspace, tmp_path) -> None:
 
 
 def _write_thermal(dense: Path, atlas: np.ndarray) -> None:
-    paths = write_float_texture(dense / "textured_thermal", atlas)
-    meta = json.loads(paths["json"].read_text())
-    meta.update({"unit": "degC", "offsets_applied": True})
-    paths["json"].write_text(json.dumps(meta))
+    write_float_texture(dense / "textured_thermal", atlas, info={"unit": "degC", "offsets_applied": True})
 
 
 def test_render_thermal(workspace, capsys) -> None:

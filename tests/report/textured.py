@@ -4,7 +4,6 @@ stage writes it (``dense/0/textured.glb`` + ``meshed.ply``), optionally with a t
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -57,8 +56,6 @@ def add_textured_mesh(workspace: Path, thermal: bool = False, width: int = ATLAS
     write_glb(folder / "textured.glb", textured)
     if thermal:
         values = np.linspace(20.0, 35.0, width, dtype=np.float32)[None, :].repeat(height, axis=0)
-        paths = write_float_texture(folder / "textured_thermal", values)
-        meta = json.loads(paths["json"].read_text())
-        meta.update({"unit": "°C", "offsets_applied": True})  # as the thermal texturing records them
-        paths["json"].write_text(json.dumps(meta))
+        # the keys the thermal texturing records
+        write_float_texture(folder / "textured_thermal", values, info={"unit": "°C", "offsets_applied": True})
     return textured

@@ -762,14 +762,12 @@ def _thermal_texture(out: Path, textured, cameras: dict[int, Camera], names: dic
     if len(units) > 1:
         raise ValueError(f"thermal texture: the images' values have different units ({', '.join(sorted(units))})")
     unit = units.pop() if units else thermal.unit
-    paths = write_float_texture(out / "textured_thermal", atlas)
+    what = ("values of the original radiometric files, bilinear at the texels' source pixels"
+            + (", minus each image's drift offset (reports/thermal.json)" if thermal.offsets_applied
+               else ", as measured (no per-image offsets)"))
+    paths = write_float_texture(out / "textured_thermal", atlas, info={
+        "unit": unit, "offsets_applied": thermal.offsets_applied, "source": thermal.describe(), "what": what})
     finite = atlas[np.isfinite(atlas)]
-    document = json.loads(paths["json"].read_text())
-    document.update({"unit": unit, "offsets_applied": thermal.offsets_applied, "source": thermal.describe(),
-                     "what": "values of the original radiometric files, bilinear at the texels' source pixels"
-                             + (", minus each image's drift offset (reports/thermal.json)" if thermal.offsets_applied
-                                else ", as measured (no per-image offsets)")})
-    atomic_write_json(paths["json"], document)
     stats = {"unit": unit, "offsets_applied": thermal.offsets_applied, "texels": int(finite.size),
              "min": float(finite.min()) if finite.size else None, "max": float(finite.max()) if finite.size else None,
              "median": float(np.median(finite)) if finite.size else None}

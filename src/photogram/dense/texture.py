@@ -878,7 +878,8 @@ def write_glb(path: str | os.PathLike, textured: TexturedMesh) -> Path:
 
 
 def write_float_texture(path: str | os.PathLike, atlas: np.ndarray, vmin: float | None = None,
-                        vmax: float | None = None, colormap: int = cv2.COLORMAP_INFERNO) -> dict[str, Path]:
+                        vmax: float | None = None, colormap: int = cv2.COLORMAP_INFERNO,
+                        info: Mapping | None = None) -> dict[str, Path]:
     """Write a float atlas: ``NAME.npy`` (float32), ``NAME.tif`` (32-bit float TIFF), a colour-mapped
     ``NAME_preview.png`` and ``NAME.json`` with the preview's scale.
 
@@ -887,6 +888,7 @@ def write_float_texture(path: str | os.PathLike, atlas: np.ndarray, vmin: float 
         atlas: (H, W) float atlas (NaN = no data, black in the preview).
         vmin, vmax: preview scale; default the finite minimum and maximum.
         colormap: an OpenCV colormap id.
+        info: more entries for ``NAME.json`` (e.g. the values' unit and where they come from).
     Returns:
         {"npy", "tif", "png", "json"}: the paths written.
     """
@@ -909,13 +911,14 @@ def write_float_texture(path: str | os.PathLike, atlas: np.ndarray, vmin: float 
         vmin = float(np.min(a[finite])) if finite.any() else 0.0
     if vmax is None:
         vmax = float(np.max(a[finite])) if finite.any() else 1.0
+    from photogram.thermal.temperatures import colour_map
+
     lo, hi = float(vmin), float(vmax)
-    scaled = np.clip((np.nan_to_num(a, nan=lo) - lo) / max(hi - lo, 1e-12), 0.0, 1.0)
-    preview = cv2.applyColorMap(np.rint(255 * scaled).astype(np.uint8), colormap)
+    preview = np.ascontiguousarray(colour_map(a.ravel(), lo, hi, colormap)[:, ::-1].reshape(*a.shape, 3))
     preview[~finite] = 0
     write_png(paths["png"], preview)
     atomic_write_json(paths["json"], {"min": lo, "max": hi, "colormap": int(colormap), "shape": list(a.shape),
-                                      "no_data": "NaN", "preview": paths["png"].name})
+                                      "no_data": "NaN", "preview": paths["png"].name, **dict(info or {})})
     return paths
 
 
