@@ -63,9 +63,10 @@ and each held-out view is rendered from it (:func:`photogram.dense.texture.rende
 atlas, the undistorted camera at the depth maps' size) and compared with the same file's values in that
 camera (:meth:`photogram.thermal.views.RadiometricSource.values`) on the pixels the mesh covers with a
 value: the median absolute difference in counts (``thermal_mad_counts``, values as measured), and the
-same with the texture built with the per-image offsets and each held-out image shifted by its own
-median difference (its drift, which the offsets model), against the spread the thermal stage reports
-for the training model's points (median std across views, raw and after the offsets): the targets.
+same with the drift removed (``--thermal-offsets``: the texture built without each image's offset and
+its camera's radial fall-off; the held-out image without that fall-off and shifted by its own median
+difference, its offset), against the spread the thermal stage reports for the training model's points
+(median std across views, raw and after the drift): the targets.
 
 Run: ``python benchmarks/dense.py [--parts synthetic,real,heldout] [--synthetic-size 1600]
 [--real-size 1600] [--work DIR]``. On the shared 2-core machine ``--synthetic-size 400 --real-size 400``
@@ -765,12 +766,18 @@ def part_thermal(args, work: Path) -> dict[str, dict]:
                 textured = read_textured_obj(folder / "dense" / "0" / "textured.obj")
                 atlas = np.load(folder / "dense" / "0" / "textured_thermal.npy")
                 diffs, cover = [], []
+                falloff = ((document["models"][0].get("image_offsets") or {}).get("falloff") or {}).get("cameras", {})
                 for iid in held:
                     im = full.images[iid]
                     cam = full.cameras[im.camera_id]
                     view = _scaled(undistorted_camera(cam, options.alpha, options.max_scale), args.real_size)
                     rendered, mask = render_textured(textured, view, im.cam_from_world, atlas=atlas)
-                    measured, _ = source.values(im.name, cam, view)
+                    # with the drift removed from the texture, the held-out image is compared without its
+                    # camera's fall-off (fitted on the training views) and its own offset (the median below)
+                    own = falloff.get(str(im.camera_id)) or {}
+                    shown = (RadiometricSource(tiffs, falloff={im.name: (own["a1"], own["a2"])})
+                             if offsets and own.get("fitted") else source)
+                    measured, _ = shown.values(im.name, cam, view)
                     ok = mask & np.isfinite(rendered) & np.isfinite(measured)
                     d = (rendered - measured)[ok].astype(np.float64)
                     if offsets and d.size:
@@ -793,8 +800,9 @@ def part_thermal(args, work: Path) -> dict[str, dict]:
     table = [
         ("held-out MAD, values as measured (counts)", [_fmt(rows[m]["raw"]["mad"], 2) for m in methods]),
         ("  target: the points' spread across views (counts)", [_fmt(rows[m]["spread_raw"], 2) for m in methods]),
-        ("held-out MAD, with the per-image offsets (counts)", [_fmt(rows[m]["offsets"]["mad"], 2) for m in methods]),
-        ("  target: the spread after the offsets (counts)", [_fmt(rows[m]["spread_offsets"], 2) for m in methods]),
+        ("held-out MAD, drift removed (offsets, fall-off) (counts)", [_fmt(rows[m]["offsets"]["mad"], 2)
+                                                                      for m in methods]),
+        ("  target: the spread after the drift (counts)", [_fmt(rows[m]["spread_offsets"], 2) for m in methods]),
         ("held-out pixels with a rendered value (%)", [_fmt(100 * rows[m]["raw"]["cover"], 1) for m in methods]),
         ("fused points", [str(rows[m]["fused"]) for m in methods]),
         ("mesh faces (textured)", [f"{rows[m]['raw'].get('faces')} ({rows[m]['raw'].get('faces_textured')})"

@@ -1134,24 +1134,31 @@ def run_thermal(workspace: Workspace, config: PipelineConfig | None = None, *, i
 def _radiometric_source(workspace: Workspace, config: PipelineConfig, images: str | Path | None = None):
     """Where the dense products of a thermal workspace take their values from
     (:class:`photogram.thermal.views.RadiometricSource`): the original files, ``config.thermal.linear``'s
-    conversion, and the thermal stage's per-image offsets when ``config.dense.options.thermal_offsets``
-    (a warning, and the values as measured, when the thermal report has none). None when the workspace
+    conversion, and the thermal stage's drift (per-image offsets and the camera's radial fall-off) when
+    ``config.dense.options.thermal_offsets`` (a warning, and the values as measured, when the thermal
+    report has none). None when the workspace
     is not thermal."""
     if not config.thermal_enabled:
         return None
     from photogram.thermal.radiometric import RadiometricCalibration
-    from photogram.thermal.views import RadiometricSource, read_image_offsets
+    from photogram.thermal.views import RadiometricSource, read_image_drift
 
     image_dir = Path(images) if images is not None else _recorded_image_dir(workspace)
     linear = config.thermal.linear
-    offsets = None
+    offsets = falloff = None
     if config.dense.options.thermal_offsets:
         try:
-            offsets = read_image_offsets(workspace.reports_dir / "thermal.json", config.dense.model)
+            offsets, falloff = read_image_drift(workspace.reports_dir / "thermal.json", config.dense.model)
         except (OSError, ValueError) as err:
             logger.warning("thermal offsets asked for but not available, the dense products keep the measured "
                            "values: %s", err)
-    return RadiometricSource(image_dir, RadiometricCalibration.linear(*linear) if linear else None, offsets)
+        else:
+            if not falloff:
+                logger.warning("the thermal report has no radial fall-off of the camera (an older report, or "
+                               "points seen at too similar distances from the image centre): only the per-image "
+                               "offsets are removed")
+    return RadiometricSource(image_dir, RadiometricCalibration.linear(*linear) if linear else None, offsets,
+                             falloff)
 
 
 def _temperature_hook(workspace: Workspace, model_index: int, source):

@@ -19,7 +19,7 @@ from photogram.io.images import write_image
 from photogram.io.workspace import Workspace
 from photogram.pipeline import run_mesh
 from photogram.thermal.preprocess import PreprocessOptions
-from photogram.thermal.views import RadiometricSource, read_image_offsets, resample_to_camera
+from photogram.thermal.views import RadiometricSource, falloff_image, read_image_drift, resample_to_camera
 from photogram.undistort import undistort_image, undistorted_camera
 
 THERMAL_FILES = ("textured_thermal.npy", "textured_thermal.tif", "textured_thermal_preview.png",
@@ -47,17 +47,22 @@ def test_resample_agrees_with_the_undistortion_remap() -> None:
         resample_to_camera(values[:10], same, same)
 
 
-def test_read_image_offsets(tmp_path) -> None:
+def test_read_image_drift(tmp_path) -> None:
     report = tmp_path / "thermal.json"
     with pytest.raises(FileNotFoundError, match="thermal stage"):
-        read_image_offsets(report, 0)
-    report.write_text(json.dumps({"models": [{"model": 0, "image_offsets": {"offsets": {"a.tif": 3.5}}},
-                                             {"model": 1, "image_offsets": None}]}))
-    assert read_image_offsets(report, 0) == {"a.tif": 3.5}
+        read_image_drift(report, 0)
+    falloff = {"cameras": {"1": {"a1": 40.0, "a2": -5.0, "fitted": True}, "2": {"a1": 0.0, "a2": 0.0, "fitted": False}},
+               "image_camera": {"a.tif": 1, "b.tif": 2}}
+    report.write_text(json.dumps({"models": [
+        {"model": 0, "image_offsets": {"offsets": {"a.tif": 3.5, "b.tif": -3.5}, "falloff": falloff}},
+        {"model": 1, "image_offsets": None}, {"model": 3, "image_offsets": {"offsets": {"a.tif": 1.0}}}]}))
+    # the camera whose fall-off the points did not constrain gives none
+    assert read_image_drift(report, 0) == ({"a.tif": 3.5, "b.tif": -3.5}, {"a.tif": (40.0, -5.0)})
+    assert read_image_drift(report, 3) == ({"a.tif": 1.0}, {})  # a report from before the fall-off
     with pytest.raises(ValueError, match="no per-image offsets"):
-        read_image_offsets(report, 1)
+        read_image_drift(report, 1)
     with pytest.raises(ValueError, match="no model 2"):
-        read_image_offsets(report, 2)
+        read_image_drift(report, 2)
 
 
 @pytest.fixture(scope="module")
@@ -156,7 +161,7 @@ def test_mesh_stage_writes_the_thermal_texture(thermal_workspace, dense_scene) -
         expected[rect] -= 25.0 * int(charts.view_ids[c])
     assert np.array_equal(corrected, expected, equal_nan=True)
     assert json.loads((out / "textured_thermal.json").read_text())["offsets_applied"] is True
-    assert any("offsets applied" in line for line in shifted.lines())
+    assert any("per-image offsets removed" in line for line in shifted.lines())
 
 
 def test_radiometric_source_refuses_a_file_of_another_size(tmp_path) -> None:
@@ -167,6 +172,20 @@ def test_radiometric_source_refuses_a_file_of_another_size(tmp_path) -> None:
     small = Camera("PINHOLE", 12, 10, [10.0, 10.0, 6.0, 5.0])
     values, unit = RadiometricSource(tmp_path, offsets={"a.tif": 100.0}).values("a.tif", small, small)
     assert unit == "counts" and values.dtype == np.float32 and np.all(values == 6900)
+
+
+def test_radiometric_source_removes_the_radial_falloff_at_the_file_pixels(tmp_path) -> None:
+    camera = Camera("PINHOLE", 40, 30, [40.0, 40.0, 20.0, 15.0])
+    falloff = falloff_image((60.0, -10.0), 40, 30)
+    assert falloff.shape == (30, 40) and falloff.min() >= 0 and falloff[0, 0] == pytest.approx(50.0, abs=3.0)
+    assert falloff[14:16, 19:21].max() < 0.2  # r = 0 at the centre
+    write_image(tmp_path / "a.tif", np.round(7000 + falloff).astype(np.uint16))
+    source = RadiometricSource(tmp_path, offsets={"a.tif": 20.0}, falloff={"a.tif": (60.0, -10.0)})
+    values, _ = source.values("a.tif", camera, camera)
+    assert np.abs(values - 6980).max() <= 0.5  # flat after the fall-off: only the file's rounding is left
+    assert source.describe()["falloff_applied"] and source.describe()["falloff"] == {"a.tif": [60.0, -10.0]}
+    as_measured, _ = RadiometricSource(tmp_path).values("a.tif", camera, camera)
+    assert as_measured.max() - as_measured.min() > 40
 
 
 def test_dense_temperature_hook_reads_the_original_files(thermal_workspace, dense_scene) -> None:

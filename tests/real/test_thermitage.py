@@ -42,7 +42,7 @@ from photogram.pipeline import (
 from photogram.thermal.preprocess import PREPROCESS_METHODS, PreprocessOptions, preprocess_for_detection
 from photogram.thermal.radiometric import read_radiometric
 from photogram.thermal.stage import THERMAL_PLY, compute_thermal_products
-from photogram.thermal.temperatures import sample_bilinear
+from photogram.thermal.temperatures import fit_value_drift, robust_point_statistics, sample_bilinear
 
 ROOT = shared_data_dir() / "thermitage-DUNR-TIR"
 TIFFS = ROOT / "Datasets" / "TIR" / "RadTIFF"
@@ -118,6 +118,15 @@ def test_temperatures_are_the_raw_counts_and_track_the_surface(calibrated):
     assert sanity["passed"], sanity
     drift = model["image_offsets"]
     assert drift["spread_std_after"]["median"] < 0.5 * sanity["median_random_pixel_spread"]
+    # the camera's response rises towards the frame's edges (measured in the held-out renders before it was
+    # modelled: rendered - measured was +24 counts at the centre, -20 at the edges); the fit must see it, and
+    # removing it with the offsets must leave less spread than removing the offsets alone
+    falloff = drift["falloff"]["cameras"]
+    assert len(falloff) == 1 and all(c["fitted"] and c["at_edge"] > 0 for c in falloff.values()), falloff
+    offsets_only = fit_value_drift(t.samples, t.obs_point, t.obs_image, len(t.point3d_ids))
+    shift = offsets_only.shift(t.obs_image, t.obs_camera, t.obs_radius2)
+    alone = robust_point_statistics(t.samples - shift, t.obs_point, len(t.point3d_ids))["std"][t.count >= 2]
+    assert drift["spread_std_after"]["median"] < np.median(alone)
     assert model["view_vs_view"]["correlation"] > 0.9
     saved = json.loads((root / "ws" / "reports" / "thermal.json").read_text())
     assert saved["unit"] == "counts" and saved["preprocess"]["method"] == "clahe"

@@ -20,8 +20,11 @@ from photogram.thermal.consistency import (
     write_consistency_plots,
 )
 from photogram.thermal.radiometric import RadiometricCalibration
+from photogram.thermal.stage import thermal_summary_lines
 from photogram.thermal.temperatures import (
     colour_map,
+    falloff_radius2,
+    fit_value_drift,
     point_temperatures,
     robust_point_statistics,
     sample_bilinear,
@@ -183,3 +186,59 @@ def test_per_image_offsets_recover_a_raw_count_drift(tmp_path):
     ply = read_ply(tmp_path / "t.ply")
     np.testing.assert_allclose(ply["temperature"], temps.median.astype(np.float32))  # measured values unchanged
     assert "temperature_offset_corrected" in ply
+
+
+def test_fit_value_drift_recovers_offsets_and_a_radial_falloff():
+    rng = np.random.default_rng(4)
+    num_points, num_images, views = 400, 8, 4
+    point_value = rng.uniform(7000, 7600, num_points)
+    offsets = rng.normal(0, 30, num_images)
+    obs_point = np.repeat(np.arange(num_points), views)
+    obs_image = np.concatenate([rng.choice(num_images, views, replace=False) for _ in range(num_points)]) + 10
+    radius2 = rng.uniform(0, 1, obs_point.size)
+    a1, a2 = 55.0, -12.0
+    samples = (point_value[obs_point] + offsets[obs_image - 10] + a1 * radius2 + a2 * radius2 ** 2
+               + rng.normal(0, 0.5, obs_point.size))
+    drift = fit_value_drift(samples, obs_point, obs_image, num_points, np.ones_like(obs_point), radius2)
+    assert drift.camera_ids.tolist() == [1] and drift.falloff_fitted.tolist() == [True]
+    np.testing.assert_allclose(drift.falloff[0], [a1, a2], atol=1.5)
+    np.testing.assert_allclose(drift.offsets, offsets - offsets.mean(), atol=0.5)
+    residual = samples - drift.shift(obs_image, np.ones_like(obs_point), radius2)
+    per_point = residual.reshape(num_points, views)
+    assert np.median(per_point.std(axis=1)) < 0.6  # only the noise is left
+    # without radii only the offsets are fitted (the old model), and they absorb the fall-off's mean
+    plain = fit_value_drift(samples, obs_point, obs_image, num_points)
+    assert not plain.falloff_fitted.any() and np.all(plain.falloff == 0)
+    # points seen at one radius each say nothing about the fall-off: it stays 0, not a guess
+    same_radius = np.repeat(rng.uniform(0, 1, num_points), views)
+    flat = fit_value_drift(samples, obs_point, obs_image, num_points, None, same_radius)
+    assert not flat.falloff_fitted.any() and np.all(flat.falloff == 0)
+
+
+def test_falloff_radius2_is_zero_at_the_centre_and_one_at_the_corners():
+    np.testing.assert_allclose(falloff_radius2([[80, 60], [0, 0], [160, 120], [160, 60]], 160, 120),
+                               [0.0, 1.0, 1.0, 0.64])
+
+
+def test_point_temperatures_remove_the_camera_falloff(tmp_path):
+    rec, _truth = _scene(tmp_path)
+    a1 = 80.0  # values rise towards the edges of every frame
+    for k in range(3):
+        path = tmp_path / f"v{k}.png"
+        img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED).astype(float)
+        ys, xs = np.mgrid[0:120, 0:160]
+        r2 = falloff_radius2(np.column_stack([xs.ravel() + 0.5, ys.ravel() + 0.5]), 160, 120).reshape(120, 160)
+        cv2.imwrite(str(path), np.round(img + a1 * r2 + 20.0 * k).astype(np.uint16))
+    temps = point_temperatures(rec, tmp_path)
+    assert temps.drift.falloff_fitted.tolist() == [True]
+    assert temps.drift.falloff[0].sum() == pytest.approx(a1, abs=8.0)  # at the corners
+    multi = temps.count >= 2
+    assert np.median(temps.std[multi]) > 10 and np.median(temps.std_corrected[multi]) < 1.0
+    images = {i: cv2.imread(str(tmp_path / f"v{i - 1}.png"), cv2.IMREAD_UNCHANGED).astype(float) for i in (1, 2, 3)}
+    report = consistency_report(temps, random_pixel_spread(temps, images, np.random.default_rng(2)))
+    falloff = report["image_offsets"]["falloff"]
+    assert falloff["cameras"]["1"]["fitted"] and falloff["image_camera"] == {"v0.png": 1, "v1.png": 1, "v2.png": 1}
+    assert report["sanity"]["offset_corrected"]["passed"]
+    lines = thermal_summary_lines({"unit": "counts", "models": [report | {"model": 0, "ply": "p.ply"}]})
+    assert any("radial fall-off of camera 1" in line and "at the corners" in line for line in lines)
+    json.dumps(report)  # the report is plain JSON

@@ -266,9 +266,9 @@ def add_dense_options(p: argparse.ArgumentParser) -> None:
                    help="mesh without texturing it (default: textured.obj/.mtl/.png and textured.glb from the "
                         "images at the depth maps' size; config dense.options.texture)")
     g.add_argument("--thermal-offsets", action="store_true", default=None,
-                   help="thermal: subtract the thermal stage's per-image drift offsets from the values of the fused "
-                        "points and the float texture (default: the values as measured in the files; config "
-                        "dense.options.thermal_offsets)")
+                   help="thermal: remove the thermal stage's drift (per-image offsets and the camera's radial "
+                        "fall-off, reports/thermal.json) from the values of the fused points and the float texture "
+                        "(default: the values as measured in the files; config dense.options.thermal_offsets)")
 
 
 def _gps_accuracy(text: str):

@@ -98,9 +98,9 @@ class DenseConfig:
             and ``textured.glb``), from the undistorted images at the depth maps' size
             (``max_image_size``). :func:`dense_reconstruct`'s own mesh is not textured.
         texture_options: the texturing's options (:class:`photogram.dense.texture.TextureOptions`).
-        thermal_offsets: thermal workspaces: subtract the thermal stage's per-image drift offsets
-            (``reports/thermal.json``) from the values of the fused points and the float texture;
-            False (default): the values as measured in the files.
+        thermal_offsets: thermal workspaces: remove the thermal stage's drift (``reports/thermal.json``:
+            per-image offsets and the camera's radial fall-off) from the values of the fused points and
+            the float texture; False (default): the values as measured in the files.
         num_workers: depth-map processes (0: one per core; 1: in this process).
     """
 
@@ -723,8 +723,9 @@ class MeshReport:
             if thermal:
                 rows.append(f"  thermal texture: {thermal.get('texels', 0)} texels in {thermal.get('unit', '?')}, "
                             f"{thermal.get('min') or 0:.5g}..{thermal.get('max') or 0:.5g}, "
-                            + ("per-image offsets applied" if thermal.get("offsets_applied")
-                               else "as measured (no per-image offsets)"))
+                            + (("per-image offsets and radial fall-off removed" if thermal.get("falloff_applied")
+                                else "per-image offsets removed") if thermal.get("offsets_applied")
+                               else "as measured (no drift removed)"))
             if tex.get("missing_images"):
                 rows.append(f"  texture: {len(tex['missing_images'])} images not found, e.g. "
                             f"{tex['missing_images'][0]}")
@@ -763,12 +764,15 @@ def _thermal_texture(out: Path, textured, cameras: dict[int, Camera], names: dic
         raise ValueError(f"thermal texture: the images' values have different units ({', '.join(sorted(units))})")
     unit = units.pop() if units else thermal.unit
     what = ("values of the original radiometric files, bilinear at the texels' source pixels"
-            + (", minus each image's drift offset (reports/thermal.json)" if thermal.offsets_applied
-               else ", as measured (no per-image offsets)"))
+            + (", minus each image's drift offset" if thermal.offsets_applied else "")
+            + (" and its camera's radial fall-off" if thermal.falloff_applied else "")
+            + (" (reports/thermal.json)" if thermal.offsets_applied else ", as measured (no drift removed)"))
     paths = write_float_texture(out / "textured_thermal", atlas, info={
-        "unit": unit, "offsets_applied": thermal.offsets_applied, "source": thermal.describe(), "what": what})
+        "unit": unit, "offsets_applied": thermal.offsets_applied, "falloff_applied": thermal.falloff_applied,
+        "source": thermal.describe(), "what": what})
     finite = atlas[np.isfinite(atlas)]
-    stats = {"unit": unit, "offsets_applied": thermal.offsets_applied, "texels": int(finite.size),
+    stats = {"unit": unit, "offsets_applied": thermal.offsets_applied, "falloff_applied": thermal.falloff_applied,
+             "texels": int(finite.size),
              "min": float(finite.min()) if finite.size else None, "max": float(finite.max()) if finite.size else None,
              "median": float(np.median(finite)) if finite.size else None}
     files = {_TEXTURE_KEYS[p.name]: str(p) for p in paths.values()}

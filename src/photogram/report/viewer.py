@@ -251,6 +251,8 @@ def _thermal_texture(folder: Path, atlas_hw: tuple[int, int], problems: list[str
                      "gradient": colormap_gradient(colormap)}
     if "offsets_applied" in meta:
         out["offsets_applied"] = meta["offsets_applied"]
+    if meta.get("falloff_applied"):
+        out["note"] = "; ".join(filter(None, [out.get("note"), "the camera's radial fall-off removed as well"]))
     return out
 
 

@@ -8,8 +8,8 @@ The data of the report's thermal section (``reports/thermal.json``, with PNG plo
   one view against the other, with Pearson's correlation coefficient (and the pooled coefficient over
   the ``num_pairs`` best-connected pairs);
 - the points whose views disagree most (largest std), with their samples per image;
-- the per-image offsets of the values (raw counts drift between images; see
-  :func:`photogram.thermal.temperatures.per_image_offsets`) and the spread left after removing them;
+- the drift of the values (:class:`photogram.thermal.temperatures.ValueDrift`: per-image offsets, raw
+  counts drift between images, and the camera's radial fall-off) and the spread left after removing it;
 - the sanity check that the samples track the surface: the median per-point spread must be below the
   median spread of the same points' values at random other pixels of the same images (a mis-registered
   model or a sampling at wrong positions would not tell the two apart).
@@ -24,7 +24,12 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from photogram.thermal.temperatures import PointTemperatures, robust_point_statistics, sample_bilinear
+from photogram.thermal.temperatures import (
+    PointTemperatures,
+    falloff_radius2,
+    robust_point_statistics,
+    sample_bilinear,
+)
 
 __all__ = [
     "RandomPixelSpread",
@@ -44,10 +49,12 @@ class RandomPixelSpread:
     Attributes:
         std: (P,) std of the random samples of each point (NaN with fewer than 2 samples).
         samples: (M,) the random-pixel value of each observation.
+        xy: (M, 2) the random pixel of each observation (NaN for images not given).
     """
 
     std: np.ndarray
     samples: np.ndarray
+    xy: np.ndarray
 
 
 def random_pixel_spread(temperatures: PointTemperatures, images: dict[int, np.ndarray],
@@ -67,6 +74,7 @@ def random_pixel_spread(temperatures: PointTemperatures, images: dict[int, np.nd
     """
     t = temperatures
     samples = np.full(len(t.samples), np.nan)
+    positions = np.full((len(t.samples), 2), np.nan)
     for image_id, values in images.items():
         sel = np.flatnonzero(t.obs_image == image_id)
         if sel.size == 0:
@@ -74,9 +82,10 @@ def random_pixel_spread(temperatures: PointTemperatures, images: dict[int, np.nd
         h, w = values.shape
         xy = np.column_stack([rng.uniform(0.5, w - 0.5, sel.size), rng.uniform(0.5, h - 0.5, sel.size)])
         samples[sel] = sample_bilinear(values, xy)
+        positions[sel] = xy
     stats = robust_point_statistics(samples, t.obs_point, len(t.point3d_ids))
     std = np.where(stats["count"] >= 2, stats["std"], np.nan)
-    return RandomPixelSpread(std, samples)
+    return RandomPixelSpread(std, samples, positions)
 
 
 def shared_point_pairs(temperatures: PointTemperatures) -> list[tuple[int, int, np.ndarray, np.ndarray]]:
@@ -182,11 +191,15 @@ def consistency_report(temperatures: PointTemperatures, random_spread: RandomPix
     if t.image_offsets:
         off = np.array(list(t.image_offsets.values()))
         std_c = np.where(multi, t.std_corrected, np.nan) if t.std_corrected is not None else np.full_like(std, np.nan)
-        drift = {"what": "per-image offsets of the values (v = point value + image offset, least squares): the drift "
-                         "of raw counts between images; the spread after removing them",
+        drift = {"what": "the drift of the values, least squares over the shared points: v = point value + image "
+                         "offset + a1 r² + a2 r⁴ (r: distance from the image centre / half its diagonal); the "
+                         "offsets are the drift of raw counts between images, the r terms the camera's radial "
+                         "fall-off; the spread after removing both",
                  "offset_range": [float(off.min()), float(off.max())], "offset_std": float(off.std()),
                  "offsets": {t.images.get(i, str(i)): float(o) for i, o in t.image_offsets.items()},
                  "spread_std_after": _summary(std_c)}
+        if t.drift is not None:
+            drift["falloff"] = _falloff_section(t)
     sanity: dict = {}
     if random_spread is not None:
         both = np.isfinite(std) & np.isfinite(random_spread.std)
@@ -197,9 +210,9 @@ def consistency_report(temperatures: PointTemperatures, random_spread: RandomPix
                   "passed": bool(med_point is not None and med_random is not None and med_point < med_random),
                   "what": "median over points seen >= 2 times of the std of their samples, against the std of the "
                           "same observations moved to random pixels of the same images"}
-        if t.image_offsets and t.std_corrected is not None:  # the same comparison without the per-image drift
-            shift = np.array([t.image_offsets.get(int(i), 0.0) for i in t.obs_image])
-            rnd = robust_point_statistics(random_spread.samples - shift, t.obs_point, len(t.point3d_ids))
+        if t.image_offsets and t.std_corrected is not None:  # the same comparison without the drift
+            rnd = robust_point_statistics(random_spread.samples - t.drift_of(random_spread.xy), t.obs_point,
+                                          len(t.point3d_ids))
             rnd_std = np.where(rnd["count"] >= 2, rnd["std"], np.nan)
             pt_std = np.where(multi, t.std_corrected, np.nan)
             ok = np.isfinite(pt_std) & np.isfinite(rnd_std)
@@ -220,6 +233,24 @@ def consistency_report(temperatures: PointTemperatures, random_spread: RandomPix
         "sanity": sanity,
         "image_offsets": drift,
     }
+
+
+def _falloff_section(t: PointTemperatures) -> dict:
+    """The report's fall-off entry: per camera (a1, a2), the value it adds at the middle of the left and
+    right edges and at a corner, and whether the observations constrained it."""
+    d = t.drift
+    cameras = {}
+    for cid, (a1, a2), fitted in zip(d.camera_ids.tolist(), d.falloff.tolist(), d.falloff_fitted.tolist(),
+                                     strict=True):
+        sizes = {t.image_sizes[i] for i, c in t.image_cameras.items() if c == cid and i in t.image_sizes}
+        width, height = max(sizes) if sizes else (1, 1)
+        edge = float(falloff_radius2(np.array([[width, 0.5 * height]]), width, height)[0])
+        cameras[str(cid)] = {"a1": a1, "a2": a2, "fitted": fitted, "at_edge": a1 * edge + a2 * edge ** 2,
+                             "at_corner": a1 + a2}
+    return {"cameras": cameras,
+            "image_camera": {t.images.get(i, str(i)): c for i, c in sorted(t.image_cameras.items())},
+            "what": "value added at radius r by the camera: a1 r² + a2 r⁴ (0 at the image centre); at_edge: at "
+                    "the middle of the left and right edges, at_corner: at r = 1"}
 
 
 # --------------------------------------------------------------------------------- OpenCV plots

@@ -104,6 +104,11 @@ def thermal_summary_lines(document: dict) -> list[str]:
             lines.append(f"  per-image offsets (drift of the values between images) {lo:.4g} .. {hi:.4g}; spread after "
                          f"removing them: median {drift['spread_std_after'].get('median', float('nan')):.4g}, at "
                          f"random pixels {corrected.get('median_random_pixel_spread', float('nan')):.4g}")
+            for cid, fall in sorted(((drift.get("falloff") or {}).get("cameras") or {}).items()):
+                lines.append(f"  radial fall-off of camera {cid}: {fall['at_edge']:+.4g} at the left/right edges, "
+                             f"{fall['at_corner']:+.4g} at the corners (from the centre)" if fall.get("fitted") else
+                             f"  radial fall-off of camera {cid}: not fitted (its points are seen at too similar "
+                             "distances from the image centre)")
         if view.get("correlation") is not None:
             lines.append(f"  view vs view: {view['image_a']} / {view['image_b']}: {view['shared_points']} shared "
                          f"points, r = {view['correlation']:.3f}; PLY with temperatures: {model['ply']}")

@@ -8,9 +8,10 @@ projected into the original camera (its distortion model included) and the file'
 interpolated bilinearly there (:func:`photogram.camera.pixels.sample_bilinear`, exact float
 weights). Where one view pixel lands on a file pixel centre, the value is that pixel's own value.
 
-Offsets: the thermal stage fits per-image drift offsets o_i (``v = point value + o_i``,
-:func:`photogram.thermal.temperatures.per_image_offsets`, ``reports/thermal.json``); a
-:class:`RadiometricSource` with ``offsets`` returns ``v - o_i``, otherwise the values as measured.
+Drift: the thermal stage fits per-image offsets o_i and the camera's radial fall-off
+(``v = point value + o_i + a1 r² + a2 r⁴``, :class:`photogram.thermal.temperatures.ValueDrift`,
+``reports/thermal.json``); a :class:`RadiometricSource` with ``offsets`` and ``falloff`` returns the
+values with both removed, otherwise the values as measured.
 """
 
 from __future__ import annotations
@@ -27,11 +28,20 @@ import numpy as np
 from photogram.camera import Camera
 from photogram.camera.pixels import sample_bilinear
 from photogram.thermal.radiometric import RadiometricCalibration, read_radiometric
+from photogram.thermal.temperatures import falloff_radius2
 from photogram.undistort import source_pixels
 
-__all__ = ["RadiometricSource", "read_image_offsets", "resample_to_camera"]
+__all__ = ["RadiometricSource", "falloff_image", "read_image_drift", "resample_to_camera"]
 
 logger = logging.getLogger(__name__)
+
+
+def falloff_image(coefficients: tuple[float, float], width: int, height: int) -> np.ndarray:
+    """(H, W) float64 the radial fall-off a1 r² + a2 r⁴ at every pixel centre of a W x H image."""
+    a1, a2 = coefficients
+    ys, xs = np.mgrid[0:height, 0:width]
+    r2 = falloff_radius2(np.column_stack([xs.ravel() + 0.5, ys.ravel() + 0.5]), width, height)
+    return (a1 * r2 + a2 * r2 * r2).reshape(height, width)
 
 
 def resample_to_camera(values: np.ndarray, camera: Camera, view_camera: Camera) -> np.ndarray:
@@ -66,8 +76,11 @@ def resample_to_camera(values: np.ndarray, camera: Camera, view_camera: Camera) 
     return out.reshape(view_camera.height, view_camera.width)
 
 
-def read_image_offsets(thermal_report: str | os.PathLike, model_index: int) -> dict[str, float]:
-    """The per-image offsets {image name: offset} of model ``model_index`` in ``reports/thermal.json``.
+def read_image_drift(thermal_report: str | os.PathLike, model_index: int
+                     ) -> tuple[dict[str, float], dict[str, tuple[float, float]]]:
+    """The drift of model ``model_index`` in ``reports/thermal.json``: {image name: offset} and
+    {image name: (a1, a2) of its camera's radial fall-off} (empty when the report has none: made before
+    the fall-off was fitted, or a camera whose fall-off the points did not constrain).
 
     Raises:
         FileNotFoundError: no report; ValueError: unreadable, or no offsets for that model.
@@ -81,10 +94,16 @@ def read_image_offsets(thermal_report: str | os.PathLike, model_index: int) -> d
         raise ValueError(f"{path}: unreadable thermal report: {err}") from err
     for model in document.get("models", []):
         if model.get("model") == model_index:
-            offsets = (model.get("image_offsets") or {}).get("offsets")
+            drift = model.get("image_offsets") or {}
+            offsets = drift.get("offsets")
             if not offsets:
                 raise ValueError(f"{path}: model {model_index} has no per-image offsets")
-            return {str(name): float(value) for name, value in offsets.items()}
+            falloff = drift.get("falloff") or {}
+            cameras = {cid: (float(c["a1"]), float(c["a2"])) for cid, c in (falloff.get("cameras") or {}).items()
+                       if c.get("fitted")}
+            by_image = {str(name): cameras[str(cid)] for name, cid in (falloff.get("image_camera") or {}).items()
+                        if str(cid) in cameras}
+            return {str(name): float(value) for name, value in offsets.items()}, by_image
     raise ValueError(f"{path}: no model {model_index} in the thermal report")
 
 
@@ -98,15 +117,22 @@ class RadiometricSource:
             :func:`photogram.thermal.radiometric.read_radiometric`).
         offsets: {image name: drift offset} subtracted from that image's values, or None (values as
             measured). An image without an offset gets none subtracted.
+        falloff: {image name: (a1, a2)} of its camera's radial fall-off, a1 r² + a2 r⁴ subtracted from
+            each file pixel (r: :func:`photogram.thermal.temperatures.falloff_radius2`), or None.
     """
 
     image_dir: Path
     calibration: RadiometricCalibration | None = None
     offsets: Mapping[str, float] | None = None
+    falloff: Mapping[str, tuple[float, float]] | None = None
 
     @property
     def offsets_applied(self) -> bool:
         return self.offsets is not None
+
+    @property
+    def falloff_applied(self) -> bool:
+        return bool(self.falloff)
 
     @property
     def unit(self) -> str:
@@ -117,11 +143,15 @@ class RadiometricSource:
         calibration = self.calibration or RadiometricCalibration()
         return {"image_dir": str(self.image_dir), "calibration": calibration.to_dict(),
                 "offsets_applied": self.offsets_applied,
-                "offsets": dict(sorted(self.offsets.items())) if self.offsets is not None else None}
+                "offsets": dict(sorted(self.offsets.items())) if self.offsets is not None else None,
+                "falloff_applied": self.falloff_applied,
+                "falloff": ({name: list(c) for name, c in sorted(self.falloff.items())} if self.falloff_applied
+                            else None)}
 
     def values(self, name: str, camera: Camera, view_camera: Camera) -> tuple[np.ndarray, str]:
-        """Image ``name``'s values in ``view_camera`` (:func:`resample_to_camera`), offset subtracted
-        when offsets are given, as float32 (H', W'), and their unit.
+        """Image ``name``'s values in ``view_camera`` (:func:`resample_to_camera`), with its offset and
+        its camera's fall-off subtracted when given (the fall-off at the file's pixels, before the
+        resampling), as float32 (H', W'), and their unit.
 
         Raises:
             ImageReadError / OSError / FlirFormatError: the file cannot be read;
@@ -131,7 +161,10 @@ class RadiometricSource:
         if image.values.shape != (camera.height, camera.width):
             raise ValueError(f"{image.path}: {image.values.shape[1]}x{image.values.shape[0]} values, but its camera "
                              f"is {camera.width}x{camera.height}")
-        out = resample_to_camera(image.values, camera, view_camera)
+        values = image.values
+        if self.falloff and name in self.falloff:
+            values = values - falloff_image(self.falloff[name], camera.width, camera.height)
+        out = resample_to_camera(values, camera, view_camera)
         if self.offsets is not None:
             out -= float(self.offsets.get(name, 0.0))
         return out.astype(np.float32), image.unit
