@@ -146,7 +146,7 @@ def test_bad_input_is_a_clear_error(dense_scene) -> None:
     with pytest.raises(ValueError, match="reference image 320x240, camera 160x120"):
         patchmatch_depth(image, camera.rescaled(0.5), pose, images, cameras, poses, depth_range)
     for field, value in (("window_radius", 0), ("window_step", 9), ("sigma_color", 0.0), ("best_k", 0),
-                         ("coarse_iterations", -1), ("min_ncc", 2.0), ("min_cos_view", 1.0)):
+                         ("coarse_iterations", -1), ("min_ncc", 2.0), ("min_cos_view", 1.0), ("fine_first_random", 4)):
         with pytest.raises(ValueError, match=field):
             PatchMatchOptions(**{field: value})
 

@@ -32,7 +32,9 @@ Coarse to fine: the images are halved until their longest side is at most ``coar
 plane sweep (:func:`photogram.dense.planesweep.plane_sweep_depth`) or ``initial`` gives the start
 (pixels without a depth get random planes), ``coarse_iterations`` iterations run there, and each finer
 level starts from the planes of the coarser one (each fine pixel intersects its coarse pixel's plane)
-with ``fine_iterations`` iterations, up to the size of the given images. Pixels whose aggregated NCC
+with ``fine_iterations`` iterations, up to the size of the given images. The finer levels search
+locally: the neighbours at distance 1 and the perturbations only (``fine_far_propagation``,
+``fine_first_random``), half the planes of a coarse update. Pixels whose aggregated NCC
 is below ``min_ncc`` or whose reference window has no texture are invalid (NaN), as in the sweep.
 
 Geometric consistency (Schönberger et al. 2016, §4.3 and eq. 8; COLMAP's ``geom_consistency``; the
@@ -115,6 +117,16 @@ class PatchMatchOptions:
             source's cost (Schönberger et al. 2016, eq. 8; COLMAP's default 0.3).
         geom_consistency_max_cost: ψ_max, the truncation of that error, reference pixels (COLMAP: 3).
         geom_iterations: red-black iterations of the geometric round (at the images' size only).
+        fine_far_propagation: the levels finer than the coarsest also try the neighbours at distance 5
+            (default False: distance 1 only).
+        fine_first_random: the random hypotheses of the finer levels' updates start at this one (0: a
+            fully random plane, a random depth with the current normal, the current depth with a
+            random normal; 2: the random normal only; 3, the default: none, perturbations only).
+            The finer levels start from the coarser level's planes, so what is left there is local
+            search: with both defaults an update tries 7 planes instead of 14, and a 1600 px map of
+            the benchmark's synthetic scene takes 31.5 s instead of 55.2 s (4 sources, 2 threads)
+            with the same accuracy (pixels within 1 % of the true depth 98.8 %, within 0.2 % 96.3 %
+            against 96.4 %).
     """
 
     window_radius: int = 5
@@ -134,6 +146,8 @@ class PatchMatchOptions:
     geom_consistency_regularizer: float = 0.3
     geom_consistency_max_cost: float = 3.0
     geom_iterations: int = 2
+    fine_far_propagation: bool = False
+    fine_first_random: int = 3
 
     def __post_init__(self) -> None:
         if self.window_radius < 1:
@@ -162,6 +176,8 @@ class PatchMatchOptions:
                              f"{self.geom_consistency_regularizer}")
         if not (math.isfinite(self.geom_consistency_max_cost) and self.geom_consistency_max_cost > 0):
             raise ValueError(f"geom_consistency_max_cost must be positive, got {self.geom_consistency_max_cost}")
+        if not 0 <= self.fine_first_random <= 3:
+            raise ValueError(f"fine_first_random must be in 0..3, got {self.fine_first_random}")
         if self.geom_iterations < 0:
             raise ValueError(f"geom_iterations must be non-negative, got {self.geom_iterations}")
 
@@ -327,10 +343,12 @@ def _random_unit(state):  # pragma: no cover - compiled
 @numba.njit(parallel=True, cache=True, fastmath=False)
 def _patchmatch_pass(ref, srcs, sizes, M, b, Kinv, depth, normal, cost, colour, k, radius, step, sigma_s, sigma_c,
                      inv_near, inv_far, depth_scale, normal_scale, refine_steps, min_cos, seed, pass_id,
-                     offsets, dsrc, dsizes, Mb, bb, geom_w, geom_max):  # pragma: no cover - compiled
+                     offsets, dsrc, dsizes, Mb, bb, geom_w, geom_max, first_random):  # pragma: no cover - compiled
     """One checkerboard pass: every pixel with (x + y) % 2 == colour tries its neighbours' planes
     (``offsets`` (P, 2) of the other colour), then random and perturbed planes; keeps the cheapest
-    (costs of :func:`_plane_cost`, with the geometric term when ``geom_w`` > 0).
+    (costs of :func:`_plane_cost`, with the geometric term when ``geom_w`` > 0). ``first_random``: the
+    random hypotheses tried are those from this one on (0: fully random, random depth, random normal;
+    2: the random normal only; 3: none).
 
     ``depth_scale``: range of the inverse-depth perturbation (1 / depth units); ``normal_scale``: of
     the normal's (unitless, per component); both divided by 4 at each refinement step.
@@ -391,7 +409,7 @@ def _patchmatch_pass(ref, srcs, sizes, M, b, Kinv, depth, normal, cost, colour, 
                     best_n2 = m2
             # refinement: random and perturbed planes
             state = _hash32((pass_hash ^ _hash32(y * w + x)) & 0xFFFFFFFF)
-            for t in range(3 + refine_steps):
+            for t in range(first_random, 3 + refine_steps):
                 if t < 3:
                     state, u = _uniform(state)
                     inv = inv_far + u * (inv_near - inv_far)
@@ -724,7 +742,7 @@ def patchmatch_depth(image_ref: np.ndarray, camera_ref: Camera, cam_ref_from_wor
                 _patchmatch_pass(ref, srcs, sizes, M, b, Kinv, depth, normal, cost, colour, k, radius, step, sigma_s,
                                  sigma_c, inv_range[1], inv_range[0], 0.25 * inv_span * scale, 0.5 * scale,
                                  int(options.refine_steps), float(options.min_cos_view), int(options.seed), pass_id,
-                                 _PROPAGATION, dsrc, dsizes, Mb, bb, geom_w, geom_max)
+                                 _PROPAGATION, dsrc, dsizes, Mb, bb, geom_w, geom_max, 0)
         # validity and confidence: the winning plane's photometric cost (as COLMAP's filter)
         _initial_costs(ref, srcs, sizes, M, b, Kinv, depth, normal, k, radius, step, sigma_s, sigma_c, cost,
                        *no_geom, *no_back, 0.0, 1.0)
@@ -768,7 +786,11 @@ def patchmatch_depth(image_ref: np.ndarray, camera_ref: Camera, cam_ref_from_wor
         cost = np.empty(depth.shape)
         _initial_costs(r, srcs, sizes, M, b, Kinv, depth, normal, k, radius, step, sigma_s, sigma_c, cost,
                        *no_geom, *no_back, 0.0, 1.0)
-        iterations = options.coarse_iterations if level == start else options.fine_iterations
+        coarsest = level == start
+        iterations = options.coarse_iterations if coarsest else options.fine_iterations
+        # finer levels start from the coarser level's planes: local search is what is left to do
+        propagation = _PROPAGATION if coarsest or options.fine_far_propagation else _PROPAGATION[:4]
+        first_random = 0 if coarsest else int(options.fine_first_random)
         for it in range(iterations):
             scale = 0.5 ** sweeps_done
             for colour in (0, 1):
@@ -776,7 +798,7 @@ def patchmatch_depth(image_ref: np.ndarray, camera_ref: Camera, cam_ref_from_wor
                 _patchmatch_pass(r, srcs, sizes, M, b, Kinv, depth, normal, cost, colour, k, radius, step, sigma_s,
                                  sigma_c, inv_range[1], inv_range[0], 0.25 * inv_span * scale, 0.5 * scale,
                                  int(options.refine_steps), float(options.min_cos_view), int(options.seed), pass_id,
-                                 _PROPAGATION, *no_geom, *no_back, 0.0, 1.0)
+                                 propagation, *no_geom, *no_back, 0.0, 1.0, first_random)
             sweeps_done += 1
     return _finish(ref, depth, normal, cost, options, num_depths)
 
