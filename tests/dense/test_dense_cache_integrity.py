@@ -18,7 +18,7 @@ from photogram.dense.pipeline import DenseConfig, check_depth_files, dense_recon
 
 WIDTH, HEIGHT = 160, 120
 VICTIM = "view_01.png"
-CONFIG = DenseConfig(num_workers=1, make_mesh=False)
+CONFIG = DenseConfig(num_workers=1, make_mesh=False, method="sweep")  # the cache is the subject, not the method
 
 
 @pytest.fixture(scope="module")

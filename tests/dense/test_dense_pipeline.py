@@ -78,7 +78,8 @@ def test_image_without_neighbours_gets_a_warning_and_no_depth_map(dense_scene, t
     sub.add_image(Image(42, "lonely.png", 1, Rigid3(np.eye(3), np.array([30.0, 0.0, 0.0])), np.zeros((0, 2))))
     with caplog.at_level(logging.WARNING):
         report = dense_reconstruct(sub, dense_scene.image_dir, tmp_path / "d",
-                                   DenseConfig(num_workers=1, make_mesh=False, fusion=FusionOptions(min_consistent=1)))
+                                   DenseConfig(num_workers=1, make_mesh=False, method="sweep",
+                                               fusion=FusionOptions(min_consistent=1)))
     assert "lonely.png gets no depth map" in caplog.text
     assert list(report.skipped) == ["lonely.png"]
     assert sorted(report.depth_maps) == ["view_00.png", "view_01.png", "view_02.png"]

@@ -26,7 +26,7 @@ def texture_workspace(dense_scene, tmp_path_factory):
     """A workspace with dense/0/ as the dense stage leaves it: fused.ply, the (undistorted) model and images."""
     root = tmp_path_factory.mktemp("texture-stage")
     dense_reconstruct(dense_scene.reconstruction, dense_scene.image_dir, root / "dense",
-                      DenseConfig(num_workers=1, make_mesh=False))
+                      DenseConfig(num_workers=1, make_mesh=False, method="sweep"))  # the texture is the subject
     out = root / "ws" / "dense" / "0"
     out.mkdir(parents=True)
     shutil.copy(root / "dense" / "fused.ply", out / "fused.ply")

@@ -71,7 +71,7 @@ def thermal_workspace(dense_scene, tmp_path_factory):
     original model in sparse/0, and dense/0/ as the dense stage leaves it (8-bit copies for matching)."""
     root = tmp_path_factory.mktemp("thermal-texture")
     dense_reconstruct(dense_scene.reconstruction, dense_scene.image_dir, root / "dense",
-                      DenseConfig(num_workers=1, make_mesh=False))
+                      DenseConfig(num_workers=1, make_mesh=False, method="sweep"))  # the texture is the subject
     ws_root = root / "ws"
     out = ws_root / "dense" / "0"
     out.mkdir(parents=True)

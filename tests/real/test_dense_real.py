@@ -106,7 +106,11 @@ def test_templering_with_ground_truth_cameras(tmp_path) -> None:
     print(f"\n  templeRing ({len(names)} views, GT cameras): {len(rec.points3d)} sparse points; "
           + "; ".join(report.lines()) + f"; {100 * inside:.1f} % of the fused points in the GT box; {seconds:.1f} s")
     assert report.num_points > 20000
-    assert inside > 0.85  # measured 90 %: the rest is the dark base the temple stands on
+    # measured with the sweep: 198 451 points in the box, 90 %; with PatchMatch (the default) 216 803, 79 %: it
+    # reconstructs more of the dark base the temple stands on too (58 500 points outside, against 21 100, at the
+    # same median distance from the box, 3 cm)
+    assert np.count_nonzero(np.all((pts >= lo) & (pts <= hi), axis=1)) > 150_000
+    assert inside > 0.7
     assert report.median_reprojection_px < 1.0
     assert report.num_faces > 1000
     assert set(pictures) == {"fused_png", "mesh_png"}
@@ -118,10 +122,12 @@ def test_fountain_reconstructed_then_dense(fountain_workspace, tmp_path) -> None
     and matching done (the uncalibrated route maps again, to the same bytes) and runs the dense and mesh
     stages. Changed for time: this test used to reconstruct at 600 px itself, with depth maps at 480 px
     (276k fused points, 0.44 px); depth maps are now at 400 px: 203k fused points, 0.42 px, 106k faces,
-    against the same thresholds."""
+    against the same thresholds. The depth maps are the plane sweep's (``--dense-method sweep``): the
+    default PatchMatch would add about two minutes here; it is measured on fountain at 1600 px by
+    benchmarks/dense.py, and the default route is run end to end by tests/dense/test_dense_pipeline.py."""
     ws = fountain_workspace.copy(tmp_path / "ws")
     model_before = (ws / "sparse" / "0" / "points3D.bin").read_bytes()
-    dense_options = ["--dense-size", "400", "--mesh-method", "sdf", "--quiet"]
+    dense_options = ["--dense-size", "400", "--dense-method", "sweep", "--mesh-method", "sdf", "--quiet"]
     run = subprocess.run([sys.executable, "-m", "photogram.cli", "reconstruct", str(fountain_workspace.images), "-o",
                           str(ws), *fountain_workspace.options, "--dense", *dense_options], capture_output=True,
                          text=True, timeout=900)

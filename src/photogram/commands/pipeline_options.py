@@ -245,9 +245,9 @@ def add_dense_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--dense-size", type=int_range(16), default=None,
                    help="longest side of the depth maps (default {=dense.options.max_image_size})")
     g.add_argument("--dense-method", choices=("sweep", "patchmatch"), default=None,
-                   help="depth maps by a fronto-parallel plane sweep (fast preview) or by PatchMatch (slanted "
-                        "planes, per-pixel view selection; slower, more accurate on slanted surfaces) started "
-                        "from the sweep at a coarse size (default {=dense.options.method})")
+                   help="depth maps by PatchMatch (slanted planes, per-pixel view selection, started from the "
+                        "sweep at a coarse size; more accurate) or by a fronto-parallel plane sweep (a fast "
+                        "preview, 5-6x faster) (default {=dense.options.method})")
     g.add_argument("--dense-neighbours", type=positive_int, default=None,
                    help="source views per depth map (default {=dense.options.neighbours.max_neighbours})")
     g.add_argument("--dense-window", type=positive_int, default=None,

@@ -87,11 +87,14 @@ class DenseConfig:
         max_image_size: depth maps are computed at this longest side (images are downscaled, never
             enlarged).
         depth_margin: the sparse points' depth range is widened by this fraction.
-        method: how the depth maps are computed: "sweep" (fronto-parallel plane sweep,
-            :mod:`photogram.dense.planesweep`) or "patchmatch" (slanted planes started from the sweep
-            at a coarse size, :mod:`photogram.dense.patchmatch`; with ``patchmatch.geom_consistency``
-            (default) in two rounds: photometric maps of all images, then each map refined for
-            geometric consistency with its sources' photometric maps; the module docstring).
+        method: how the depth maps are computed: "patchmatch" (default; slanted planes started from
+            the sweep at a coarse size, :mod:`photogram.dense.patchmatch`; with
+            ``patchmatch.geom_consistency`` (off by default) in two rounds: photometric maps of all
+            images, then each map refined for geometric consistency with its sources' photometric maps)
+            or "sweep" (fronto-parallel plane sweep, :mod:`photogram.dense.planesweep`: a fast preview,
+            5-6x faster). benchmarks/dense.py at 1600 px: PatchMatch's fused F1 at 0.5 % of the scene
+            depth 92.6 % against 91.1 %, median depth error 0.015 % against 0.076 %, fountain-P11
+            held-out PSNR 28.2 dB against 27.4 dB, fountain end to end 389 s against 125 s.
         neighbours, sweep, patchmatch, fusion, mesh: the options of each step.
         make_mesh: mesh the fused points.
         texture: texture the mesh in the mesh stage (:func:`mesh_workspace`: ``textured.obj/.mtl/.png``
@@ -106,7 +109,7 @@ class DenseConfig:
 
     max_image_size: int = 1600
     depth_margin: float = 0.2
-    method: str = "sweep"
+    method: str = "patchmatch"
     neighbours: NeighbourOptions = field(default_factory=NeighbourOptions)
     sweep: PlaneSweepOptions = field(default_factory=PlaneSweepOptions)
     patchmatch: PatchMatchOptions = field(default_factory=PatchMatchOptions)
