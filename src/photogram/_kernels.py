@@ -125,7 +125,7 @@ KERNEL_GROUPS: dict[str, tuple[tuple[str, str, tuple[str, ...], float], ...]] = 
     "patchmatch": (
         ("dense.patchmatch", "_patchmatch_pass",
          (*_PM_LEVEL, _F2, _F3, _F2, "int64", "int64", "int64", "int64", "float64", "float64", "float64", "float64",
-          "float64", "float64", "int64", "float64", "int64", "int64", _I2, *_PM_GEOM), 20.0),
+          "float64", "float64", "int64", "float64", "int64", "int64", _I2, *_PM_GEOM, "int64"), 20.0),
         ("dense.patchmatch", "_initial_costs",
          (*_PM_LEVEL, _F2, _F3, "int64", "int64", "int64", "float64", "float64", _F2, *_PM_GEOM), 10.0),
         ("dense.patchmatch", "_forward_backward_errors", (_F2, _F3, _F2, _F3, _F2, _S3, _I2, "float64", _F2), 3.0),

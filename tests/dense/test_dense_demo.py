@@ -23,7 +23,9 @@ pytestmark = pytest.mark.slow
 def test_demo_scene_dense_against_true_depth(tmp_path) -> None:
     views, seed = 5, 2
     _, rec, _, root = run_reconstruction_demo(str(tmp_path / "demo"), num_views=views, seed=seed)
-    report = densify_workspace(root / "workspace", DenseConfig(max_image_size=320, num_workers=2,
+    # the sweep (PatchMatch, the default, is checked against true depth in tests/dense/test_patchmatch.py and
+    # end to end in test_dense_pipeline.py; here it would cost 20 s more)
+    report = densify_workspace(root / "workspace", DenseConfig(max_image_size=320, num_workers=2, method="sweep",
                                                        mesh=MeshOptions(method="sdf")), 0, root / "images")
     # the demo's truth (as run_reconstruction_demo draws it)
     patches = box_room_scene(np.random.default_rng(seed))

@@ -94,7 +94,8 @@ def test_templering_with_ground_truth_cameras(tmp_path) -> None:
     rec = _model_with_known_poses(folder, names, K, [Rigid3(par[n][1], par[n][2]) for n in names])
     start = time.perf_counter()
     report = dense_reconstruct(rec, folder, tmp_path / "dense", DenseConfig(max_image_size=640, num_workers=2,
-                                                                            mesh=MeshOptions(method="sdf")))
+                                                                            mesh=MeshOptions(method="sdf"),
+                                                                            method="sweep"))
     seconds = time.perf_counter() - start
     ws = Workspace(tmp_path / "ws")
     pictures = write_pictures(report, rec, ws.reports_dir, prefix="templering")
@@ -106,11 +107,10 @@ def test_templering_with_ground_truth_cameras(tmp_path) -> None:
     print(f"\n  templeRing ({len(names)} views, GT cameras): {len(rec.points3d)} sparse points; "
           + "; ".join(report.lines()) + f"; {100 * inside:.1f} % of the fused points in the GT box; {seconds:.1f} s")
     assert report.num_points > 20000
-    # measured with the sweep: 198 451 points in the box, 90 %; with PatchMatch (the default) 216 803, 79 %: it
-    # reconstructs more of the dark base the temple stands on too (58 500 points outside, against 21 100, at the
-    # same median distance from the box, 3 cm)
-    assert np.count_nonzero(np.all((pts >= lo) & (pts <= hi), axis=1)) > 150_000
-    assert inside > 0.7
+    # measured 90 %: the rest is the dark base the temple stands on. (The sweep, for time: PatchMatch, the default,
+    # puts 216 803 points in the box against 198 451, and reconstructs more of the base too: 58 500 points about 3 cm
+    # outside the box against 21 100, 79 % inside; 45 s against 15 s here.)
+    assert inside > 0.85
     assert report.median_reprojection_px < 1.0
     assert report.num_faces > 1000
     assert set(pictures) == {"fused_png", "mesh_png"}

@@ -103,13 +103,12 @@ class ValueDrift:
     - ``offsets``: raw counts of a microbolometer drift with the camera's own temperature and jump at
       each shutter (non-uniformity) correction, so the same surface gives different counts in images
       taken minutes apart (gauge: mean offset 0).
-    - ``falloff``: the camera's radial response: lens vignetting, and the housing's own radiation
-      seen off-axis, make the same surface read differently at the centre and at the edge of the
-      frame (the cos⁴ law of vignetting; for a microbolometer also the radiation of its own housing,
-      which reaches the pixels at the edge at other angles). It is zero at the centre, so it does not
-      mix with the offsets. Points seen at one radius only say nothing about it: along short tracks of
-      neighbouring images it is nearly invisible, but a view rendered from a texture made of other
-      images' centres and edges carries all of it.
+    - ``falloff``: the camera's radial response: the same surface reads differently at the centre and
+      at the edge of the frame (the cos⁴ law of vignetting; for a microbolometer also the radiation of
+      its own housing, which reaches the pixels at the edge at other angles). It is zero at the
+      centre, so it does not mix with the offsets. Points seen at one radius only say nothing about
+      it: along short tracks of neighbouring images it is nearly invisible, but a view rendered from
+      a texture made of other images' centres and edges carries all of it.
 
     Attributes:
         image_ids: (I,) image ids; offsets: (I,) their offsets.
@@ -126,23 +125,17 @@ class ValueDrift:
     def shift(self, obs_image: np.ndarray, obs_camera: np.ndarray, radius2: np.ndarray) -> np.ndarray:
         """(M,) the drift of observations (image id, camera id, r²); 0 for unknown images / cameras."""
         return (_lookup(self.image_ids, self.offsets, obs_image)
-                + _radial(_lookup_rows(self.camera_ids, self.falloff, obs_camera), radius2))
+                + _radial(_lookup(self.camera_ids, self.falloff, obs_camera), radius2))
 
 
 def _lookup(ids: np.ndarray, values: np.ndarray, keys: np.ndarray) -> np.ndarray:
+    """values[i] (a scalar or a row) of each key's position in the sorted ``ids``; 0 for unknown keys."""
     keys = np.asarray(keys).reshape(-1)
     if len(ids) == 0:
-        return np.zeros(len(keys))
+        return np.zeros((len(keys), *values.shape[1:]))
     pos = np.clip(np.searchsorted(ids, keys), 0, len(ids) - 1)
-    return np.where(ids[pos] == keys, values[pos], 0.0)
-
-
-def _lookup_rows(ids: np.ndarray, rows: np.ndarray, keys: np.ndarray) -> np.ndarray:
-    keys = np.asarray(keys).reshape(-1)
-    if len(ids) == 0:
-        return np.zeros((len(keys), 2))
-    pos = np.clip(np.searchsorted(ids, keys), 0, len(ids) - 1)
-    return np.where((ids[pos] == keys)[:, None], rows[pos], 0.0)
+    found = (ids[pos] == keys).reshape(-1, *([1] * (values.ndim - 1)))
+    return np.where(found, values[pos], 0.0)
 
 
 def _radial(coefficients: np.ndarray, radius2: np.ndarray) -> np.ndarray:
