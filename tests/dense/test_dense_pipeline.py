@@ -20,7 +20,9 @@ from photogram.scene.reconstruction import Image, Reconstruction
 
 
 def test_dense_reconstruct_reaches_the_true_surface(dense_scene, tmp_path) -> None:
-    config = DenseConfig(num_workers=2, mesh=MeshOptions(method="sdf"))
+    # the sweep, for time (33 s more with PatchMatch, the default, which test_patchmatch.py runs through this
+    # function against the true depth)
+    config = DenseConfig(num_workers=2, mesh=MeshOptions(method="sdf"), method="sweep")
     report = dense_reconstruct(dense_scene.reconstruction, dense_scene.image_dir, tmp_path / "dense", config)
     ids = sorted(dense_scene.poses)
     error, completeness = depth_accuracy(report.fused.points, dict.fromkeys(ids, dense_scene.camera),
@@ -38,7 +40,7 @@ def test_dense_reconstruct_reaches_the_true_surface(dense_scene, tmp_path) -> No
     assert set(pictures) == {"fused_png", "mesh_png"}
     # a second run finds every depth map on disk with the same configuration
     again = dense_reconstruct(dense_scene.reconstruction, dense_scene.image_dir, tmp_path / "dense",
-                              DenseConfig(num_workers=1, make_mesh=False))
+                              DenseConfig(num_workers=1, make_mesh=False, method="sweep"))
     assert all(v == "reused" for v in again.depth_maps.values())
     assert again.num_points == report.num_points
 

@@ -154,6 +154,7 @@ def test_bad_input_is_a_clear_error(dense_scene) -> None:
 def test_dense_stage_switch_writes_sound_maps_and_keys_the_cache_on_the_method(tmp_path) -> None:
     from photogram.dense.pipeline import DenseConfig, check_depth_files, dense_reconstruct
 
+    assert DenseConfig().method == "patchmatch"  # the default since it won benchmarks/dense.py at 1600 px
     scene = make_dense_scene(tmp_path / "scene", num_views=3, width=160, height=120, num_points=800)
     fast = PatchMatchOptions(coarse_iterations=1)
     config = DenseConfig(method="patchmatch", patchmatch=fast, num_workers=1, make_mesh=False)
