@@ -2,8 +2,8 @@
 
 * ``dense``: the dense and mesh stages (:func:`photogram.pipeline.run_dense`, :func:`~photogram.pipeline.run_mesh`):
   model ``sparse/<k>`` of a workspace is undistorted into ``WORKSPACE/dense/<k>/``, then per-image depth
-  maps (plane sweep, or PatchMatch with ``--dense-method patchmatch``; several source views, in parallel
-  processes; resumable), fused points (``fused.ply`` + ``fused.ply.vis``), a mesh (``meshed.ply``,
+  maps (PatchMatch, or the faster plane sweep with ``--dense-method sweep``; several source views, in
+  parallel processes; resumable), fused points (``fused.ply`` + ``fused.ply.vis``), a mesh (``meshed.ply``,
   ``meshed.obj``) and its texture (``textured.obj`` + ``.mtl`` + ``.png``, ``textured.glb``; ``--no-texture``:
   none); the report figures go to ``WORKSPACE/reports/dense.json`` and ``mesh.json``, the
   pictures to ``dense_fused.png``, ``dense_mesh.png``.

@@ -29,7 +29,8 @@ warning naming the file; depth maps are computed in ``num_workers`` processes (o
 each with one OpenCV thread), and the fusion memory-maps them from disk. An image with no usable source
 view gets no depth map and a warning; a workspace without a sparse model is an error that says so.
 
-PatchMatch with geometric consistency (``DenseConfig.patchmatch.geom_consistency``, the default; COLMAP's
+PatchMatch (``DenseConfig.method``, the default) with geometric consistency
+(``DenseConfig.patchmatch.geom_consistency``, off by default; COLMAP's
 ``geom_consistency``) runs two rounds, each resumable in the same way: a photometric map of every image
 (``<name>.photometric.*``, its hash blind to the geometric options), then a geometric map of every image
 from its own photometric map and its sources' (:func:`photogram.dense.patchmatch.patchmatch_depth` with
