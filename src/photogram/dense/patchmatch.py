@@ -83,6 +83,7 @@ _MAX_COST = 2.0
 _MASK32 = 0xFFFFFFFF
 # propagation neighbours (dx, dy): distance 1 and 5 along the axes, all of the other colour (Gipuma)
 _PROPAGATION = np.array([[-1, 0], [1, 0], [0, -1], [0, 1], [-5, 0], [5, 0], [0, -5], [0, 5]], dtype=np.int64)
+_NEAR_PROPAGATION = _PROPAGATION[:4]  # distance 1 only: the finer levels' local search
 _GEOMETRIC_LEVEL = 512  # the geometric round's passes draw from pass ids no photometric level uses
 
 
@@ -789,7 +790,7 @@ def patchmatch_depth(image_ref: np.ndarray, camera_ref: Camera, cam_ref_from_wor
         coarsest = level == start
         iterations = options.coarse_iterations if coarsest else options.fine_iterations
         # finer levels start from the coarser level's planes: local search is what is left to do
-        propagation = _PROPAGATION if coarsest or options.fine_far_propagation else _PROPAGATION[:4]
+        propagation = _PROPAGATION if coarsest or options.fine_far_propagation else _NEAR_PROPAGATION
         first_random = 0 if coarsest else int(options.fine_first_random)
         for it in range(iterations):
             scale = 0.5 ** sweeps_done

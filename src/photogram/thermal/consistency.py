@@ -27,6 +27,7 @@ import numpy as np
 from photogram.thermal.temperatures import (
     PointTemperatures,
     falloff_radius2,
+    falloff_value,
     robust_point_statistics,
     sample_bilinear,
 )
@@ -245,8 +246,8 @@ def _falloff_section(t: PointTemperatures) -> dict:
         sizes = {t.image_sizes[i] for i, c in t.image_cameras.items() if c == cid and i in t.image_sizes}
         width, height = max(sizes) if sizes else (1, 1)
         edge = float(falloff_radius2(np.array([[width, 0.5 * height]]), width, height)[0])
-        cameras[str(cid)] = {"a1": a1, "a2": a2, "fitted": fitted, "at_edge": a1 * edge + a2 * edge ** 2,
-                             "at_corner": a1 + a2}
+        at_edge, at_corner = falloff_value(np.array([a1, a2]), np.array([edge, 1.0])).tolist()
+        cameras[str(cid)] = {"a1": a1, "a2": a2, "fitted": fitted, "at_edge": at_edge, "at_corner": at_corner}
     return {"cameras": cameras,
             "image_camera": {t.images.get(i, str(i)): c for i, c in sorted(t.image_cameras.items())},
             "what": "value added at radius r by the camera: a1 r² + a2 r⁴ (0 at the image centre); at_edge: at "

@@ -27,6 +27,7 @@ __all__ = [
     "ValueDrift",
     "colour_map",
     "falloff_radius2",
+    "falloff_value",
     "fit_value_drift",
     "point_temperatures",
     "robust_point_statistics",
@@ -125,7 +126,7 @@ class ValueDrift:
     def shift(self, obs_image: np.ndarray, obs_camera: np.ndarray, radius2: np.ndarray) -> np.ndarray:
         """(M,) the drift of observations (image id, camera id, r²); 0 for unknown images / cameras."""
         return (_lookup(self.image_ids, self.offsets, obs_image)
-                + _radial(_lookup(self.camera_ids, self.falloff, obs_camera), radius2))
+                + falloff_value(_lookup(self.camera_ids, self.falloff, obs_camera), radius2))
 
 
 def _lookup(ids: np.ndarray, values: np.ndarray, keys: np.ndarray) -> np.ndarray:
@@ -138,7 +139,9 @@ def _lookup(ids: np.ndarray, values: np.ndarray, keys: np.ndarray) -> np.ndarray
     return np.where(found, values[pos], 0.0)
 
 
-def _radial(coefficients: np.ndarray, radius2: np.ndarray) -> np.ndarray:
+def falloff_value(coefficients: np.ndarray, radius2: np.ndarray) -> np.ndarray:
+    """a1 r² + a2 r⁴ of (..., 2) coefficients (a1, a2) at r² ``radius2`` (broadcast)."""
+    coefficients = np.asarray(coefficients, dtype=np.float64)
     r2 = np.asarray(radius2, dtype=np.float64)
     return coefficients[..., 0] * r2 + coefficients[..., 1] * r2 * r2
 
@@ -206,7 +209,7 @@ def fit_value_drift(samples: np.ndarray, obs_point: np.ndarray, obs_image: np.nd
             new_falloff = np.where(fitted[:, None], np.linalg.solve(normal, rhs[..., None])[..., 0], 0.0)
             moved = max(moved, float(np.max(np.abs(new_falloff - falloff))))
             falloff = new_falloff
-            radial = _radial(falloff[cam_col], r2)
+            radial = falloff_value(falloff[cam_col], r2)
         if moved < step_limit:
             break
     return ValueDrift(ids, offsets, camera_ids, falloff, fitted)

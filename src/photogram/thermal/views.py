@@ -28,7 +28,7 @@ import numpy as np
 from photogram.camera import Camera
 from photogram.camera.pixels import sample_bilinear
 from photogram.thermal.radiometric import RadiometricCalibration, read_radiometric
-from photogram.thermal.temperatures import falloff_radius2
+from photogram.thermal.temperatures import falloff_radius2, falloff_value
 from photogram.undistort import source_pixels
 
 __all__ = ["RadiometricSource", "falloff_image", "read_image_drift", "resample_to_camera"]
@@ -38,10 +38,9 @@ logger = logging.getLogger(__name__)
 
 def falloff_image(coefficients: tuple[float, float], width: int, height: int) -> np.ndarray:
     """(H, W) float64 the radial fall-off a1 r² + a2 r⁴ at every pixel centre of a W x H image."""
-    a1, a2 = coefficients
     ys, xs = np.mgrid[0:height, 0:width]
     r2 = falloff_radius2(np.column_stack([xs.ravel() + 0.5, ys.ravel() + 0.5]), width, height)
-    return (a1 * r2 + a2 * r2 * r2).reshape(height, width)
+    return falloff_value(coefficients, r2).reshape(height, width)
 
 
 def resample_to_camera(values: np.ndarray, camera: Camera, view_camera: Camera) -> np.ndarray:
